@@ -72,3 +72,49 @@ def test_transformer_paper_size():
     n = sum(p.numel() for p in dec.parameters())
     assert len(dec.decoder.layers) == 8 and dec.decoder.layers[0].linear1.out_features == 1024
     assert 8.0e6 < n < 9.0e6, n  # the paper's ~8.5 M parameters
+
+
+def test_attention_window_limits_each_frame_to_its_receptive_field():
+    """With window w and L layers a frame depends on frames within ±L·w only: decoding a crop that covers
+    that field gives the same frame as decoding the whole sequence (what makes short training crops match
+    whole-sequence inference)."""
+    torch.manual_seed(0)
+    dec = TransformerDecoderModel(32, 93, d_model=32, layers=2, heads=4, feedforward=64, dropout=0.0, time_dim=32,
+                                  attention_window=3).eval()
+    code = torch.randn(2, 32)
+    whole = dec(code, torch.arange(40.0))
+    crop = dec(code, torch.arange(14.0, 27.0))  # frame 20 ± 2·3 lies inside 14..26
+    assert torch.allclose(crop[:, 20 - 14], whole[:, 20], atol=1e-5)
+    assert not torch.allclose(crop[:, 0], whole[:, 14], atol=1e-3)  # a crop edge sees less context
+    full = TransformerDecoderModel(32, 93, d_model=32, layers=2, heads=4, feedforward=64, dropout=0.0,
+                                   time_dim=32).eval()
+    full.load_state_dict(dec.state_dict())
+    assert not torch.allclose(full(code, torch.arange(14.0, 27.0))[:, 6], full(code, torch.arange(40.0))[:, 20],
+                              atol=1e-3)  # without the window every frame sees the whole sequence
+
+
+def test_attention_window_with_padding_equals_alone_and_stays_finite():
+    torch.manual_seed(1)
+    dec = TransformerDecoderModel(32, 93, d_model=32, layers=2, heads=4, feedforward=64, dropout=0.0, time_dim=32,
+                                  attention_window=2).eval()
+    code = torch.randn(2, 32)
+    t = torch.arange(30.0)
+    mask = torch.tensor([[True] * 30, [True] * 6 + [False] * 24])  # padded frames far beyond every window
+    batched = dec(code, t, frame_mask=mask)
+    assert torch.isfinite(batched).all()
+    assert torch.allclose(batched[1, :6], dec(code[1:], torch.arange(6.0))[0], atol=1e-5)
+    assert torch.allclose(batched[0], dec(code[:1], t)[0], atol=1e-5)
+    per_row = dec(code, torch.stack([torch.arange(5.0, 15.0), torch.arange(50.0, 60.0)]))  # [B, T] indices
+    assert torch.allclose(per_row[1], dec(code[1:], torch.arange(50.0, 60.0))[0], atol=1e-5)
+
+
+def test_windowed_transformer_exports_to_onnx_with_any_frame_count(tmp_path):
+    from inrmotion.export.onnx_export import PARITY_FRAMES, check_parity, export_decoder
+
+    torch.manual_seed(2)
+    dec = TransformerDecoderModel(32, 93, d_model=32, layers=2, heads=4, feedforward=64, dropout=0.0, time_dim=32,
+                                  attention_window=4).eval()
+    export_decoder(dec, tmp_path / "decoder.onnx", 32)
+    parity = check_parity(dec, tmp_path / "decoder.onnx", 32)
+    assert sorted(parity) == sorted(PARITY_FRAMES)  # T = 1 … 200, one graph with a dynamic frame count
+    assert max(parity.values()) < 1e-4, parity

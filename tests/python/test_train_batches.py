@@ -51,3 +51,25 @@ def test_packed_padding_is_finite_and_statistics_cover_real_frames():
     assert torch.equal(st["mean_slope"][3:], torch.zeros(90)) and (st["scale"][:3] >= 0.05).all()
     # The synthetic root travels along +z at a per-sequence speed: the fitted mean grows with t.
     assert st["mean_slope"][2] > 0 and st["scale_slope"][2] >= 0
+
+
+def test_consecutive_batch_is_only_as_wide_as_its_longest_crop():
+    packed = _packed()  # lengths cycle 30, 8, 47: sequence 1 has 8 frames, sequence 3 has 30
+    b = temporal_batch(packed, torch.tensor([1, 3]), "consecutive", 60, torch.Generator().manual_seed(3))
+    assert b["t"].shape == (2, 30)  # C60 over sequences of 8 and 30 frames: no all-padding columns
+    assert b["mask"].sum(1).tolist() == [8, 30]
+    assert b["t"][1].tolist() == list(range(30))  # shorter than N: the whole sequence from frame 0
+
+
+def test_length_buckets_cover_every_sequence_once_with_similar_lengths():
+    from inrmotion.train.batches import length_buckets
+
+    g = torch.Generator().manual_seed(4)
+    lengths = torch.randint(30, 151, (200,), generator=g)
+    chunks = length_buckets(lengths, 16, g)
+    assert sorted(torch.cat(chunks).tolist()) == list(range(200))
+    assert all(len(c) <= 16 for c in chunks)
+    spread = [int(lengths[c].max() - lengths[c].min()) for c in chunks]
+    # Random batches of 16 from 30..150 span ~100 frames; sorted with an 8-frame jitter only a few.
+    assert max(spread) <= 20, spread
+    assert length_buckets(lengths, 16, g)[0].tolist() != chunks[0].tolist()  # varies between epochs

@@ -85,3 +85,24 @@ def test_tiny_model_reconstructs_four_sequences():
     end = summary["reconstruction"]
     assert end["mpjpe_root_relative_m"] < 0.35 * start["mpjpe_root_relative_m"], (start, end)
     assert end["mpjpe_global_m"] < 0.15 * start["mpjpe_global_m"], (start, end)
+
+
+def test_whole_set_pass_in_length_buckets_equals_one_batch():
+    """decoder_batch None with C-N crops: the gradient summed over length buckets (each weighted by its share
+    of frames, KL by its share of sequences) is the gradient of one loss over the whole set."""
+    cfg = _cfg("transformer")
+    cfg.frames, cfg.optim.decoder_batch, cfg.optim.code_batch = 200, None, None  # whole sequences: no crop noise
+    cfg.model.logvar_init, cfg.model.dropout = -40.0, 0.0  # code noise e^-20: the two runs see the same codes
+    grads = []
+    for chunk in (2, 1000):
+        tr = Trainer(cfg, synthetic_dataset(7, lengths=(30, 8, 47)), None, progress=False)
+        tr.WHOLE_SET_CHUNK = chunk
+        captured = []
+        tr._step = lambda groups: captured.append([p.grad.clone() for _, ps in groups for p in ps])
+        tr._decoder_pass()
+        tr._code_pass()
+        assert len(captured) == 2  # one step per pass however many chunks
+        grads.append(captured)
+    for a, b in zip(grads[0], grads[1]):
+        for ga, gb in zip(a, b):
+            torch.testing.assert_close(ga, gb, rtol=1e-4, atol=1e-6)

@@ -97,15 +97,22 @@ class TransformerDecoderModel(nn.Module):
 
     Any number of frames works. ``frame_mask`` [B, T] (True = real frame) lets training batch crops of
     unequal length; padded frames are then excluded as attention keys (inference passes no mask).
+
+    ``attention_window`` w (None: every frame, the paper): self-attention of the frame at t reaches only
+    the frames within |t' − t| ≤ w, so a frame depends on at most ±layers·w frames. Then a model trained
+    on crops longer than that receptive field meets, at every interior frame of a whole sequence, exactly
+    the context it was trained with (with full attention, short crops leave long sequences out of
+    distribution).
     """
 
     architecture = "transformer"
 
     def __init__(self, code_dim: int, output_dim: int, d_model: int = 256, layers: int = 8, heads: int = 4,
                  feedforward: int = 1024, dropout: float = 0.1, time_dim: int = 256,
-                 time_base: float = 10000.0):
+                 time_base: float = 10000.0, attention_window: int | None = None):
         super().__init__()
         self.code_dim, self.output_dim, self.time_dim, self.d_model = code_dim, output_dim, time_dim, d_model
+        self.heads, self.attention_window = heads, attention_window
         self.time = _TimeEmbedding(time_dim, time_base)
         # Identity when the sizes already agree (the paper's setting: 256-d code, τ and d_model).
         self.query_in = nn.Identity() if time_dim == d_model else nn.Linear(time_dim, d_model)
@@ -121,9 +128,29 @@ class TransformerDecoderModel(nn.Module):
         if q.dim() == 2:  # shared frame indices [T] -> one query set per code
             q = q.unsqueeze(0).expand(code.shape[0], -1, -1)
         memory = self.memory_in(code).unsqueeze(1)  # [B, 1, d_model]
-        padding = None if frame_mask is None else ~frame_mask
-        h = self.decoder(q, memory, tgt_key_padding_mask=padding)
+        if self.attention_window is None:
+            padding = None if frame_mask is None else ~frame_mask
+            h = self.decoder(q, memory, tgt_key_padding_mask=padding)
+        else:
+            # tgt_is_causal given: otherwise PyTorch compares the mask with a causal one, a data-dependent
+            # branch that torch.export cannot trace.
+            h = self.decoder(q, memory, tgt_mask=self._window_mask(t, frame_mask, q.dtype), tgt_is_causal=False)
         return self.output(self.head(h), t)
+
+    def _window_mask(self, t: torch.Tensor, frame_mask: torch.Tensor | None, dtype) -> torch.Tensor:
+        """Additive self-attention mask: [T, T], or [B·heads, T, T] when rows differ (per-row indices or
+        padding). Padded frames are blocked as keys, as with ``tgt_key_padding_mask``."""
+        tt = t.to(dtype) if t.dim() == 2 else t.to(dtype).unsqueeze(0)  # [B or 1, T]
+        blocked = (tt[:, :, None] - tt[:, None, :]).abs() > self.attention_window
+        if frame_mask is not None:
+            blocked = blocked | ~frame_mask[:, None, :]
+            # A padded query beyond the window of every real frame would see no key (NaN rows that then
+            # leak through zero attention weights): it is unused, so let it see everything.
+            blocked = blocked & ~blocked.all(-1, keepdim=True)
+        mask = torch.zeros(blocked.shape, dtype=dtype).masked_fill(blocked, float("-inf"))
+        if mask.shape[0] == 1:
+            return mask[0]
+        return mask.repeat_interleave(self.heads, dim=0)
 
 
 def build_decoder(model_cfg, num_joints: int) -> nn.Module:
@@ -137,5 +164,5 @@ def build_decoder(model_cfg, num_joints: int) -> nn.Module:
     if model_cfg.architecture == "transformer":
         return TransformerDecoderModel(c, out, model_cfg.d_model, model_cfg.layers, model_cfg.heads,
                                        model_cfg.feedforward, model_cfg.dropout, model_cfg.time_dim,
-                                       model_cfg.time_base)
+                                       model_cfg.time_base, model_cfg.attention_window)
     raise ValueError(f"unknown architecture {model_cfg.architecture!r}; expected 'mlp' or 'transformer'")

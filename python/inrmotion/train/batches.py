@@ -3,7 +3,8 @@
 R-N: N random distinct frames per sequence with their absolute indices (MLP). C-N: N consecutive frames
 from a random start (Transformer); a sequence shorter than N is **masked**, not padded with repeats: its
 crop is the whole sequence, the missing frames carry mask False, are left out of the loss and are
-excluded as attention keys.
+excluded as attention keys. A batch is only as wide as its longest crop, and ``length_buckets`` groups
+sequences of similar length, so long crops (N up to the whole sequence) cost their real frames, not padding.
 """
 
 from __future__ import annotations
@@ -106,8 +107,22 @@ def sample_random_frames(lengths: torch.Tensor, n: int, generator: torch.Generat
     return idx.sort(dim=1).values
 
 
+def length_buckets(lengths: torch.Tensor, size: int, generator: torch.Generator,
+                   jitter: float = 8.0) -> list[torch.Tensor]:
+    """Chunks of ``size`` sequence indices with similar lengths, in random order.
+
+    Sorting by length plus a uniform jitter of ``jitter`` frames varies which sequences share a batch from
+    epoch to epoch while keeping each batch's padding to a few frames.
+    """
+    keys = lengths.double() + torch.rand(len(lengths), generator=generator, dtype=torch.float64) * jitter
+    chunks = keys.argsort().split(size)
+    return [chunks[i] for i in torch.randperm(len(chunks), generator=generator)]
+
+
 def sample_consecutive_frames(lengths: torch.Tensor, n: int, generator: torch.Generator):
-    """C-N: ([B, n] indices, [B, n] mask). Start uniform in [0, L - n]; shorter sequences start at 0."""
+    """C-N: ([B, n'] indices, [B, n'] mask) with n' = min(n, longest length). Start uniform in [0, L - n];
+    shorter sequences start at 0 and are masked past their end."""
+    n = min(n, int(lengths.max()))  # columns past every crop's end would be all padding
     room = (lengths - n + 1).clamp_min(1)
     start = (torch.rand(len(lengths), generator=generator) * room).long()
     idx = start[:, None] + torch.arange(n)

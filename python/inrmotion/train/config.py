@@ -31,6 +31,7 @@ class ModelConfig:
     heads: int = 4
     feedforward: int = 1024
     dropout: float = 0.1
+    attention_window: int | None = None  # Transformer self-attention reach ±frames; None: all (the paper)
 
 
 @dataclass
@@ -135,6 +136,8 @@ class TrainConfig:
             bad("model.heads", f"({m.heads}) does not divide d_model {m.d_model}", "pick a divisor")
         if not m.hidden or any(h <= 0 for h in m.hidden):
             bad("model.hidden", f"is {m.hidden}", "use a non-empty list of positive sizes")
+        if m.attention_window is not None and not (isinstance(m.attention_window, int) and m.attention_window >= 0):
+            bad("model.attention_window", f"is {m.attention_window!r}", "use a whole number of frames >= 0 or null")
         if not 0 <= m.dropout < 1:
             bad("model.dropout", f"is {m.dropout}", "use a value in [0, 1)")
         for name in ("decoder_lr", "sequence_lr", "action_lr", "logvar_lr", "clip_norm"):

@@ -44,7 +44,13 @@ def reconstruction_terms(pred: torch.Tensor, batch: dict, skeleton, loss_cfg, sc
     return terms
 
 
-def total_loss(terms: dict, loss_cfg) -> torch.Tensor:
+KL_TERMS = ("kl_sequence", "kl_action")
+
+
+def total_loss(terms: dict, loss_cfg, frame_share: float = 1.0, sequence_share: float = 1.0) -> torch.Tensor:
+    """Weighted sum of the terms. A chunk of a pass that accumulates gradients over the whole set passes its
+    share of the pass's real frames (reconstruction terms are means over frames) and of its sequences (KL
+    is a mean over sequences), so the summed chunks equal one loss over the whole set."""
     weights = {"rotation": loss_cfg.rotation, "root": loss_cfg.root, "joints": loss_cfg.joints,
                "kl_sequence": loss_cfg.kl, "kl_action": loss_cfg.kl}
-    return sum(weights[k] * v for k, v in terms.items())
+    return sum(weights[k] * v * (sequence_share if k in KL_TERMS else frame_share) for k, v in terms.items())

@@ -33,8 +33,9 @@ def _paper_transformer() -> TrainConfig:
 
 
 def _cpu_loss() -> LossConfig:
-    """The CPU defaults' loss (docs/training.md): root-relative joints ×30 so travelling roots don't dominate."""
-    return LossConfig(rotation=1.0, joints=30.0, root=1.0, kl=1e-5, joint_frame="root_relative",
+    """The CPU defaults' loss (docs/training.md): root-relative joints ×30 so travelling roots don't dominate
+    the limbs; root ×10 because at ×1 the MLP kept a 10 cm forward drift after 1101 epochs."""
+    return LossConfig(rotation=1.0, joints=30.0, root=10.0, kl=1e-5, joint_frame="root_relative",
                       space="standardised")
 
 
@@ -47,21 +48,25 @@ def _default_mlp() -> TrainConfig:
     cfg.optim = OptimConfig(decoder_lr=2e-3, sequence_lr=0.15, action_lr=1e-2, logvar_lr=0.1, clip_norm=2.0,
                             schedule="cosine", final_lr_fraction=0.05, decoder_batch=32, code_batch=None)
     cfg.loss = _cpu_loss()
+    cfg.threads = 2  # idle 2 cores: 0.86 s/epoch vs 1.31 s with 1 thread (docs/training.md)
     return cfg
 
 
 def _default_transformer() -> TrainConfig:
-    """A narrower, shallower Transformer on shorter crops: ~1/4 of the paper's epoch cost on 2 cores."""
+    """A narrower, shallower Transformer whose self-attention reaches ±5 frames, on 40-frame crops: every
+    frame at least 10 frames from a crop edge sees exactly the context it has in a whole sequence, so short
+    (cheap) crops train the model the browser runs on whole sequences (docs/training.md)."""
     cfg = _paper_transformer()
     cfg.preset = "default-transformer"
-    cfg.epochs, cfg.time_budget_s, cfg.checkpoint_every = 2000, 28 * 60.0, 10
-    cfg.frames = 20
+    cfg.epochs, cfg.time_budget_s, cfg.checkpoint_every = 3000, 28 * 60.0, 25
+    cfg.frames = 40
     cfg.model = ModelConfig(architecture="transformer", composition="add", beta_dim=128, alpha_dim=128,
                             logvar_init=-10.0, time_dim=128, d_model=128, layers=2, heads=4, feedforward=256,
-                            dropout=0.1)
+                            dropout=0.0, attention_window=5)  # dropout's Bernoulli draws: 26 % of an epoch
     cfg.optim = OptimConfig(decoder_lr=5e-4, sequence_lr=0.15, action_lr=1e-2, logvar_lr=0.1, clip_norm=2.0,
                             schedule="cosine", final_lr_fraction=0.05, decoder_batch=64, code_batch=None)
     cfg.loss = _cpu_loss()
+    cfg.threads = 2
     return cfg
 
 

@@ -13,9 +13,9 @@ import torch
 from torch.nn.utils import clip_grad_norm_
 
 from inrmotion.errors import UserError
-from inrmotion.train.batches import PackedMotions, temporal_batch
+from inrmotion.train.batches import PackedMotions, length_buckets, temporal_batch
 from inrmotion.train.checkpoint import atomic_write_json, load_checkpoint, save_checkpoint
-from inrmotion.train.losses import reconstruction_terms, total_loss
+from inrmotion.train.losses import KL_TERMS, reconstruction_terms, total_loss
 from inrmotion.train.model_state import RunModel
 from inrmotion.train.reconstruction import reconstruction_errors
 
@@ -95,11 +95,28 @@ class Trainer:
         self.generator.set_state(state["rng"]["generator"])
 
     # ---- one epoch ----------------------------------------------------------------------------------------
+    # Sequences per forward when a pass covers the whole set in one step: only memory and padding depend on it.
+    WHOLE_SET_CHUNK = 64
+
     def _chunks(self, batch: int | None):
-        n = self.packed.count
-        if batch is None or batch >= n:
+        """Mini-batches of sequence indices for one pass; ``None``: the whole set (split into length buckets
+        for C-N crops so a whole-set step does not pad every sequence to the longest)."""
+        n, consecutive = self.packed.count, self.cfg.temporal == "consecutive"
+        if batch is None:
+            if not consecutive:
+                return [torch.arange(n)]
+            batch = self.WHOLE_SET_CHUNK
+        if batch >= n and not consecutive:
             return [torch.arange(n)]
+        if consecutive:
+            return length_buckets(self.packed.lengths, batch, self.generator)
         return list(torch.randperm(n, generator=self.generator).split(batch))
+
+    def _pass_frames(self) -> int:
+        """Real frames in one pass's crops (R-N: N per sequence; C-N: min(N, L) per sequence)."""
+        if self.cfg.temporal == "random":
+            return self.cfg.frames * self.packed.count
+        return int(self.packed.lengths.clamp(max=self.cfg.frames).sum())
 
     def _forward(self, index: torch.Tensor, with_grad_codes: bool):
         cfg = self.cfg
@@ -116,7 +133,7 @@ class Trainer:
         terms = reconstruction_terms(pred, batch, self.skeleton, cfg.loss, dec.output, self.root_scale)
         if with_grad_codes:
             terms.update(kl)
-        return terms
+        return terms, int(batch["mask"].sum())
 
     def _check(self, terms: dict, phase: str) -> None:
         for name, value in terms.items():
@@ -128,51 +145,52 @@ class Trainer:
                     f"{phase}; {last}. Lower the learning rates (optim.*_lr) or the loss weights and "
                     "start again or --resume")
 
-    def _code_pass(self) -> dict:
-        m, o = self.model, self.cfg.optim
-        m.decoder.requires_grad_(False)
-        totals, n = defaultdict(float), self.packed.count
-        try:
-            for index in self._chunks(o.code_batch):
-                terms = self._forward(index, with_grad_codes=True)
-                loss = total_loss(terms, self.cfg.loss)
-                self._check({**terms, "total": loss}, "code pass")
-                m.opt_sequence.zero_grad(set_to_none=True)
-                m.opt_action.zero_grad(set_to_none=True)
-                loss.backward()
-                clip_grad_norm_(m.sequence_codes.parameters(), o.clip_norm)
-                clip_grad_norm_(m.action_codes.parameters(), o.clip_norm)
-                m.opt_sequence.step()
-                m.opt_action.step()
-                for k, v in terms.items():
-                    totals[k] += float(v.detach()) * len(index) / n
-        finally:
-            m.decoder.requires_grad_(True)
+    def _pass(self, phase: str, batch: int | None, groups: list, codes: bool) -> dict:
+        """One pass over the set. ``groups``: (optimiser, parameters) pairs that step, each clipped on its own.
+        ``batch`` None: gradients accumulate over all chunks and each optimiser steps once."""
+        totals, n, total_frames = defaultdict(float), self.packed.count, self._pass_frames()
+        accumulate = batch is None
+        if accumulate:
+            for opt, _ in groups:
+                opt.zero_grad(set_to_none=True)
+        for index in self._chunks(batch):
+            terms, frames = self._forward(index, with_grad_codes=codes)
+            share = {"frames": frames / total_frames, "sequences": len(index) / n}
+            loss = total_loss(terms, self.cfg.loss, share["frames"], share["sequences"]) if accumulate \
+                else total_loss(terms, self.cfg.loss)
+            self._check({**terms, "total": loss}, phase)
+            if not accumulate:
+                for opt, _ in groups:
+                    opt.zero_grad(set_to_none=True)
+            loss.backward()
+            if not accumulate:
+                self._step(groups)
+            for k, v in terms.items():  # the pass's mean per frame (KL: per sequence), as the loss
+                totals[k] += float(v.detach()) * share["sequences" if k in KL_TERMS else "frames"]
+        if accumulate:
+            self._step(groups)
         return dict(totals)
 
+    def _step(self, groups: list) -> None:
+        for opt, params in groups:
+            clip_grad_norm_(params, self.cfg.optim.clip_norm)
+            opt.step()
+
+    def _code_pass(self) -> dict:
+        m = self.model
+        m.decoder.requires_grad_(False)
+        try:
+            return self._pass("code pass", self.cfg.optim.code_batch,
+                              [(m.opt_sequence, list(m.sequence_codes.parameters())),
+                               (m.opt_action, list(m.action_codes.parameters()))], codes=True)
+        finally:
+            m.decoder.requires_grad_(True)
+
     def _decoder_pass(self) -> dict:
-        m, o = self.model, self.cfg.optim
-        totals, n = defaultdict(float), self.packed.count
-        accumulate = o.decoder_batch is None
-        chunks = self._chunks(o.code_batch if accumulate else o.decoder_batch)
-        if accumulate:  # one step from the whole epoch's gradient (the reference code's MLP scheme)
-            m.opt_decoder.zero_grad(set_to_none=True)
-        for index in chunks:
-            terms = self._forward(index, with_grad_codes=False)
-            loss = total_loss(terms, self.cfg.loss)
-            self._check({**terms, "total": loss}, "decoder pass")
-            if not accumulate:
-                m.opt_decoder.zero_grad(set_to_none=True)
-            (loss * (len(index) / n) if accumulate else loss).backward()
-            if not accumulate:
-                clip_grad_norm_(m.decoder.parameters(), o.clip_norm)
-                m.opt_decoder.step()
-            for k, v in terms.items():
-                totals[k] += float(v.detach()) * len(index) / n
-        if accumulate:
-            clip_grad_norm_(m.decoder.parameters(), o.clip_norm)
-            m.opt_decoder.step()
-        return dict(totals)
+        # decoder_batch None: one step from the whole epoch's gradient (the reference code's MLP scheme).
+        m = self.model
+        return self._pass("decoder pass", self.cfg.optim.decoder_batch,
+                          [(m.opt_decoder, list(m.decoder.parameters()))], codes=False)
 
     def progress_fraction(self) -> float:
         p = self.epoch / self.cfg.epochs
