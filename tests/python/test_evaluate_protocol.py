@@ -9,7 +9,7 @@ import pytest
 from _evaluate_helpers import fit_gmm_dicts, parsed, synthetic_dataset, tiny_recognizer, train_in_memory
 from inrmotion.errors import UserError
 from inrmotion.evaluate.motion_sets import (check_gmms, generated_motion_set, load_run_gmms, real_motion_set,
-                                            sample_codes)
+                                            reconstructed_motion_set, sample_codes)
 from inrmotion.evaluate.protocol import EvalConfig, evaluate
 from inrmotion.evaluate.report import markdown, quality_bar, summary_markdown, write_report
 from inrmotion.generative.sampler import sample_code
@@ -43,6 +43,25 @@ def test_real_row_is_the_reference(result):
     for row in result["rows"].values():
         for entry in row.values():
             assert np.isfinite(entry["mean"]) and entry["ci95"] >= 0
+
+
+def test_reconstructed_row_decodes_the_training_code_means(pipeline, result):
+    """Two code paths agree: the evaluation's reconstructed set and training's reconstruction error."""
+    from inrmotion.train.batches import PackedMotions
+    from inrmotion.train.reconstruction import reconstruction_errors
+
+    ds, run, *_ = pipeline
+    recon, real = reconstructed_motion_set(run), real_motion_set(ds)
+    assert recon.lengths.tolist() == ds.lengths().tolist() and recon.labels.tolist() == ds.labels().tolist()
+    err = np.concatenate([np.linalg.norm(a - b, axis=-1).mean(-1) for a, b in zip(recon.joints, real.joints)])
+    expected = reconstruction_errors(run.decoder, run.sequence_mu, run.action_mu, run.composition,
+                                     PackedMotions.from_dataset(ds), ds.skeleton)["mpjpe_global_m"]
+    assert err.mean() == pytest.approx(expected, rel=1e-4)
+    # The decoder's ceiling: reconstructions are recognised at least as well as GMM samples.
+    rows = result["rows"]
+    assert set(rows) == {"real", "reconstructed", "generated"}
+    assert rows["reconstructed"]["accuracy"]["mean"] >= rows["generated"]["accuracy"]["mean"]
+    assert "Reconstructed (training code means, no GMM)" in markdown(result)
 
 
 def test_bone_lengths_are_kept_by_construction(result):

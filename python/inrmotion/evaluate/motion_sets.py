@@ -99,13 +99,27 @@ def sample_codes(gmms: dict, labels: np.ndarray, lengths: np.ndarray, seeds: np.
 
 def generated_motion_set(run, gmms: dict, labels: np.ndarray, lengths: np.ndarray, seeds: np.ndarray,
                          batch: int = 128) -> MotionSet:
-    """Sample and decode one motion per (label, length, seed); motions of equal length share a batch."""
+    """Sample and decode one motion per (label, length, seed)."""
     codes, used = sample_codes(gmms, labels, lengths, seeds)
+    return decoded_motion_set(run, codes, labels, used, batch)
+
+
+def reconstructed_motion_set(run, batch: int = 128) -> MotionSet:
+    """The training sequences decoded from their code means (β μ_i with its action's α μ) at their own
+    lengths: what the decoder achieves without the GMM, the upper bound for generated motions."""
+    labels, lengths = run.dataset.labels(), run.dataset.lengths()
+    codes = run.compose(run.sequence_mu, run.action_mu[torch.as_tensor(labels)]).numpy()
+    return decoded_motion_set(run, codes, labels, lengths, batch)
+
+
+def decoded_motion_set(run, codes: np.ndarray, labels: np.ndarray, lengths: np.ndarray,
+                       batch: int = 128) -> MotionSet:
+    """Decode codes [N, C] at lengths [N]; motions of equal length share a batch."""
     skeleton = run.dataset.skeleton
     n = len(labels)
     joints, points, feet = [None] * n, [None] * n, [None] * n
-    for L in np.unique(used):
-        idx = np.flatnonzero(used == L)
+    for L in np.unique(lengths):
+        idx = np.flatnonzero(lengths == L)
         for s in range(0, idx.size, batch):
             chunk = idx[s:s + batch]
             with torch.no_grad():
@@ -119,4 +133,4 @@ def generated_motion_set(run, gmms: dict, labels: np.ndarray, lengths: np.ndarra
                                     f"{int(labels[i])}, length {int(L)}; the checkpoint is broken — retrain")
                 joints[i] = J[k].astype(np.float32)
                 points[i], feet[i] = _assemble(skeleton, J[k].astype(np.float64), R[k], root[k])
-    return MotionSet(joints, points, None if feet[0] is None else feet, np.asarray(labels), used)
+    return MotionSet(joints, points, None if feet[0] is None else feet, np.asarray(labels), np.asarray(lengths))

@@ -6,7 +6,9 @@ Per replication r:
 - generated row: one motion per real sequence (its action, its length, seed = seed + r·N + i), decoded,
   windowed like the real data; FID(gen, B), accuracy against the intended action, diversity /
   multimodality of gen, MMS of gen against B;
-- motion metrics of the generated motions (full length); the real ones are computed once.
+- reconstructed row: the training sequences decoded from their code means (no GMM), windowed like the
+  real data, against B: how much of the gap to the real row is the decoder's and how much the GMM's;
+- motion metrics of the generated motions (full length); the real and reconstructed ones are computed once.
 Every metric is reported as mean ± 1.96·std/√R.
 """
 
@@ -20,7 +22,8 @@ import numpy as np
 from inrmotion.errors import UserError
 from inrmotion.evaluate import metrics as M
 from inrmotion.evaluate import motion_metrics as MM
-from inrmotion.evaluate.motion_sets import MotionSet, generated_motion_set, real_motion_set
+from inrmotion.evaluate.motion_sets import (MotionSet, generated_motion_set, real_motion_set,
+                                            reconstructed_motion_set)
 from inrmotion.evaluate.recognizer import Recognizer, windows
 
 FEATURE_METRICS = ("fid", "accuracy", "diversity", "multimodality", "mms")
@@ -101,6 +104,8 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
         warnings_out.append(f"only {n} real sequences for S_d = {cfg.diversity_pairs} diversity pairs: diversity "
                             f"is the exact mean over all {n * (n - 1) // 2} distinct pairs instead (docs/evaluation.md)")
     frames = recognizer.num_frames
+    recon = reconstructed_motion_set(run, cfg.decode_batch)
+    recon_rows, recon_buckets = [], []
     real_rows, gen_rows, real_buckets, gen_buckets, gen_motion, gen_per_action = [], [], [], [], [], []
     flags_seen = {"real": set(), "generated": set()}
     clamped = 0
@@ -115,6 +120,11 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
         real_rows.append(row)
         flags_seen["real"].update(k for k, v in flags.items() if v)
         real_buckets.append(MM.bucket_accuracy(la.argmax(1) == labels, lengths, labels, ranges))
+
+        fr, lr = recognizer.features(windows(recon.joints, np.random.default_rng([cfg.seed, r, 6]), frames))
+        row, _ = _feature_row(fr, lr, labels, fb, np.random.default_rng([cfg.seed, r, 7]), cfg)
+        recon_rows.append(row)
+        recon_buckets.append(MM.bucket_accuracy(lr.argmax(1) == labels, lengths, labels, ranges))
 
         seeds = (cfg.seed + r * n + np.arange(n, dtype=np.int64)) & 0xFFFFFFFF
         gen = generated_motion_set(run, gmms, labels, lengths, seeds, cfg.decode_batch)
@@ -136,6 +146,7 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
         if flags:
             warnings_out.append(f"{kind} row used documented small-set fallbacks: {sorted(flags)}")
     real_motion = motion_row(real, ds.skeleton, ds.fps, cfg.contact_height)
+    recon_motion = motion_row(recon, ds.skeleton, ds.fps, cfg.contact_height)
     return {
         "format_version": 1,
         "run": str(run.path),
@@ -149,10 +160,14 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
                         "created")},
         "protocol": {**asdict(cfg), "window_frames": frames,
                      "generation": "one motion per real sequence: its action and length; seed = seed + r*N + i"},
-        "rows": {"real": _summarise(real_rows), "generated": _summarise(gen_rows)},
-        "length_buckets": {"real": _summarise_buckets(real_buckets), "generated": _summarise_buckets(gen_buckets)},
+        "rows": {"real": _summarise(real_rows), "reconstructed": _summarise(recon_rows),
+                 "generated": _summarise(gen_rows)},
+        "length_buckets": {"real": _summarise_buckets(real_buckets),
+                           "reconstructed": _summarise_buckets(recon_buckets),
+                           "generated": _summarise_buckets(gen_buckets)},
         "accuracy_per_action": {"generated": _summarise(gen_per_action)},
         "motion": {"real": {k: {"mean": v, "ci95": 0.0} for k, v in real_motion.items()},
+                   "reconstructed": {k: {"mean": v, "ci95": 0.0} for k, v in recon_motion.items()},
                    "generated": _summarise(gen_motion)},
         "warnings": warnings_out,
         "seconds": round(time.perf_counter() - t0, 1),

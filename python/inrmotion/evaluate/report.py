@@ -67,6 +67,17 @@ def quality_bar(result: dict) -> list[tuple[str, str, bool | None]]:
     return out
 
 
+RECONSTRUCTED_LABEL = "Reconstructed (training code means, no GMM)"
+
+
+def _row_labels(result: dict, real: str, generated: str) -> list[tuple[str, str]]:
+    """Table rows in order; reports written before the reconstructed row existed have none."""
+    rows = [("real", real)]
+    if "reconstructed" in result["rows"]:
+        rows.append(("reconstructed", RECONSTRUCTED_LABEL))
+    return rows + [("generated", generated)]
+
+
 def markdown(result: dict, title: str | None = None) -> str:
     d, p, rec = result["dataset"], result["protocol"], result["recognizer"]
     dec = result["decoder"]
@@ -80,12 +91,12 @@ def markdown(result: dict, title: str | None = None) -> str:
                f"seed {p['seed']}. Protocol and definitions: docs/evaluation.md.")
     out += ["", "## Feature metrics", ""]
     rows = []
-    for key, label in (("real", "Real (two passes)"), ("generated", f"Generated ({dec['architecture']})")):
+    for key, label in _row_labels(result, "Real (two passes)", f"Generated ({dec['architecture']})"):
         rows.append([label] + [cell(result["rows"][key].get(m), dg) for m, _, dg in FEATURE_COLUMNS])
     out.append(table([""] + [h for _, h, _ in FEATURE_COLUMNS], rows))
     out += ["", "## Accuracy per length bucket (thirds of each action's real length range)", ""]
     rows = []
-    for key, label in (("real", "Real"), ("generated", "Generated")):
+    for key, label in _row_labels(result, "Real", "Generated"):
         b = result["length_buckets"][key]
         rows.append([label] + [cell(b[name], 3) + f" (n={b[name]['count']})" for name in ("short", "medium", "long")])
     out.append(table(["", "Short", "Medium", "Long"], rows))
@@ -96,7 +107,7 @@ def markdown(result: dict, title: str | None = None) -> str:
         out.append(table(names, [[cell(per_action[n], 2) for n in names]]))
     out += ["", "## Motion metrics (full-length motions)", ""]
     rows = []
-    for key, label in (("real", "Real"), ("generated", "Generated")):
+    for key, label in _row_labels(result, "Real", "Generated"):
         rows.append([label] + [cell(result["motion"][key].get(m), dg) for m, _, dg in MOTION_COLUMNS])
     out.append(table([""] + [h for _, h, _ in MOTION_COLUMNS], rows))
     out += ["", "## Quality bar (issue 5, shipped defaults)", ""]
