@@ -22,7 +22,7 @@ from inrmotion.generative.gmm_json import DTYPES, gmm_file_dict, write_json_atom
 from inrmotion.generative.intervals import fit_intervals
 
 
-SHIPPED_ACTION_BYTES = 140_000  # `inrmotion fit`'s default: keeps the default model within 15 MB
+SHIPPED_ACTION_BYTES = 220_000  # `inrmotion fit`'s default: 3 components per interval, the default model ≤ 15 MB
 
 
 @dataclass
