@@ -91,19 +91,19 @@ try {
   await context.close();
 
   // The same decode timings with two WASM threads (the page is cross-origin isolated under vite preview).
-  const single = await openPage('threads=2');
+  const twoThreads = await openPage('threads=2');
   results.decode_ms_2_threads = {};
   for (const d of manifest.decoders) {
     results.decode_ms_2_threads[d.id] = {};
     for (const frames of [60, 120]) {
-      await single.page.evaluate(([id, f]) => window.inrMotion.benchDecode(id, f, 20), [d.id, frames]);
-      const times = await single.page.evaluate(([id, f, n]) => window.inrMotion.benchDecode(id, f, n), [d.id, frames, RUNS]);
+      await twoThreads.page.evaluate(([id, f]) => window.inrMotion.benchDecode(id, f, 20), [d.id, frames]);
+      const times = await twoThreads.page.evaluate(([id, f, n]) => window.inrMotion.benchDecode(id, f, n), [d.id, frames, RUNS]);
       results.decode_ms_2_threads[d.id][frames] = { median: median(times), p90: quantile(times, 0.9), runs: times.length };
       log(`${d.id} decode ${frames} frames, 2 threads: median ${median(times).toFixed(2)} ms`);
     }
   }
-  errors.push(...single.errors);
-  const page2 = single.page;
+  errors.push(...twoThreads.errors);
+  const page2 = twoThreads.page;
   const action = manifest.actions[0].name;
   results.sample_us = {};
   for (const d of manifest.decoders) {
@@ -113,7 +113,7 @@ try {
     results.sample_us[d.id] = { median: median(batches) * 1000, action, length: 60, beta_dim: d.beta_dim };
     log(`${d.id} GMM sample: median ${(median(batches) * 1000).toFixed(1)} µs`);
   }
-  await single.context.close();
+  await twoThreads.context.close();
 
   const compare = await openPage('view=compare&preset=seeds&panels=6');
   await compare.page.waitForFunction(() => window.inrMotion.panels.length === 6 && window.inrMotion.panels.every((p) => p.frames > 0), null, { timeout: 120_000 });

@@ -101,15 +101,11 @@ class Trainer:
     def _chunks(self, batch: int | None):
         """Mini-batches of sequence indices for one pass; ``None``: the whole set (split into length buckets
         for C-N crops so a whole-set step does not pad every sequence to the longest)."""
-        n, consecutive = self.packed.count, self.cfg.temporal == "consecutive"
-        if batch is None:
-            if not consecutive:
-                return [torch.arange(n)]
-            batch = self.WHOLE_SET_CHUNK
-        if batch >= n and not consecutive:
+        n = self.packed.count
+        if self.cfg.temporal == "consecutive":
+            return length_buckets(self.packed.lengths, batch or self.WHOLE_SET_CHUNK, self.generator)
+        if batch is None or batch >= n:
             return [torch.arange(n)]
-        if consecutive:
-            return length_buckets(self.packed.lengths, batch, self.generator)
         return list(torch.randperm(n, generator=self.generator).split(batch))
 
     def _pass_frames(self) -> int:

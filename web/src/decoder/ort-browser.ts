@@ -19,8 +19,8 @@ let ready: Promise<OrtModule> | null = null;
 export function browserOrt(): Promise<OrtModule> {
   if (!ready) {
     ort.env.wasm.wasmPaths = { mjs: new URL(wasmMjsUrl, location.href).href, wasm: new URL(wasmUrl, location.href).href };
-    // One thread: measured faster than two for both shipped decoders (docs/performance.md); ?threads=N asks for
-    // more where the page is cross-origin isolated (SharedArrayBuffer), e.g. for the benchmark's comparison.
+    // One thread by default (docs/performance.md compares 1 and 2 per decoder); ?threads=N asks for more where
+    // the page is cross-origin isolated (SharedArrayBuffer), e.g. for the benchmark's comparison.
     const asked = Number(new URLSearchParams(location.search).get('threads'));
     ort.env.wasm.numThreads = Number.isInteger(asked) && asked >= 1 && asked <= 8 && globalThis.crossOriginIsolated ? asked : 1;
     ort.env.logLevel = 'error';
