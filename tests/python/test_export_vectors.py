@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from inrmotion.export.bundle import MB
+from inrmotion.export.vectors import gmm_format_vectors
 from inrmotion.export.model_vectors import decoder_vectors, fk_vectors, load_manifest, sampling_vectors
 from inrmotion.generative.prng import Xoshiro128
 
@@ -52,6 +53,22 @@ def test_sampling_vectors_are_current(manifest):
             assert f[key] == o[key], (key, REGENERATE)
         for key, tol in (("beta", 1e-12), ("code", 1e-12), ("motion_first_frames", 1e-5), ("joints_first_frames", 1e-5)):
             np.testing.assert_allclose(f[key], o[key], rtol=0, atol=tol, err_msg=f"{key}: {REGENERATE}")
+
+
+def test_gmm_format_vectors_are_current_and_cover_every_form():
+    fresh, old = gmm_format_vectors(), _committed("gmm_formats.json")
+    assert fresh["files"] == old["files"], REGENERATE
+    assert [{k: c[k] for k in ("file", "interval", "component", "u")} for c in fresh["cases"]] == \
+        [{k: c[k] for k in ("file", "interval", "component", "u")} for c in old["cases"]], REGENERATE
+    for f, o in zip(fresh["cases"], old["cases"]):
+        np.testing.assert_allclose(f["beta"], o["beta"], rtol=0, atol=1e-12, err_msg=REGENERATE)
+    forms = {(d["format_version"], d.get("covariance", "full"), d["composition"]) for d in old["files"].values()}
+    assert forms == {(2, "full", "concat"), (2, "diag", "add"), (1, "full", "concat")}
+    # the format-1 file is the format-2 full file without the field: both decode to the same samples
+    by_file = {}
+    for c in old["cases"]:
+        by_file.setdefault(c["file"], []).append(c["beta"])
+    assert by_file["format_1_full"] == by_file["full"]
 
 
 def test_decoder_and_fk_vectors_are_current(manifest):

@@ -1,6 +1,7 @@
 """`inrmotion fit` and `inrmotion generate` on a real run folder (fresh decoder, codes set directly)."""
 
 import json
+from dataclasses import replace
 import warnings
 
 import numpy as np
@@ -67,6 +68,13 @@ def test_component_budget_matches_real_file_sizes():
                                            dtype=dtype), separators=(",", ":")))
         per_component = (two - one) / 3
         assert abs(per_component - component_bytes(d, dtype)) < 0.01 * per_component
+    # diagonal components are small, so compare 3 against 6 components in one interval (no interval overhead)
+    three = replace(fit, covariance="diag")
+    six = replace(three, weights=np.full(6, 1 / 6), means=np.tile(fit.means, (2, 1)),
+                  covariances=np.tile(fit.covariances, (2, 1, 1)), components=6)
+    small, large = (len(json.dumps(gmm_file_dict("a", "mlp", "add", np.zeros(d), [(30, 60, f)], dtype="float16"),
+                                   separators=(",", ":"))) for f in (three, six))
+    assert abs((large - small) / 3 - component_bytes(d, "float16", "diag")) < 0.01 * (large - small) / 3
     cfg = FitConfig(action_bytes=SHIPPED_ACTION_BYTES)
     assert start_components(cfg, 3, 128) == 3 and start_components(cfg, 2, 128) == 4  # 220 kB: docs/artifacts.md
     assert start_components(cfg, 3, 16) == 15  # small codes: the paper's 15

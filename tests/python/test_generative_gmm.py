@@ -106,3 +106,47 @@ def test_negative_diagonal_in_file_is_refused():
     d["intervals"][0]["components"][0]["cholesky"] = base64.b64encode(packed.tobytes()).decode()
     with pytest.raises(UserError, match="positive-definite"):
         parse_gmm_dict(d)
+
+
+def test_diagonal_fit_is_sklearns_and_round_trips_as_scales(tmp_path):
+    from sklearn.mixture import GaussianMixture
+
+    x = np.random.default_rng(5).normal(size=(600, 6)) * np.linspace(0.5, 3, 6)
+    cfg = GMMConfig(max_components=3, max_attempts=2, covariance="diag")
+    fit = fit_gmm(x, cfg, seed=0)
+    sk = GaussianMixture(3, covariance_type="diag", reg_covar=cfg.reg_covar, max_iter=cfg.max_iter,
+                         random_state=0).fit(x)
+    assert (fit.covariance, fit.components, fit.attempts) == ("diag", 3, 1)  # seed 0 is sklearn's fit
+    np.testing.assert_allclose(fit.covariances, np.stack([np.diag(v) for v in sk.covariances_]))
+    d = gmm_file_dict("walk", "mlp", "concat", np.zeros(4), [(30, 90, fit)], dtype="float32")
+    assert d["covariance"] == "diag" and set(d["intervals"][0]["components"][0]) == {"weight", "mean", "scale"}
+    write_json_atomic(tmp_path / "walk.json", d)
+    g = read_gmm_file(tmp_path / "walk.json")
+    assert g.covariance == "diag"
+    chol = g.intervals[0]["cholesky"]
+    assert np.count_nonzero(chol - np.stack([np.diag(np.diag(c)) for c in chol])) == 0  # diagonal factors
+    np.testing.assert_allclose(chol ** 2, fit.covariances, rtol=1e-6, atol=1e-12)
+    full = gmm_file_dict("walk", "mlp", "concat", np.zeros(4), [(30, 90, fit_gmm(x, GMMConfig(max_components=3)))])
+    assert len(json.dumps(d)) < len(json.dumps(full))
+
+
+def test_format_1_files_are_read_as_full_covariance():
+    d = _valid_dict()
+    assert d["format_version"] == 2 and d["covariance"] == "full"
+    d["format_version"] = 1
+    del d["covariance"]
+    g = parse_gmm_dict(d)
+    assert g.covariance == "full" and g.intervals[0]["cholesky"].shape == (2, 4, 4)
+
+
+@pytest.mark.parametrize("mutate,message", [
+    (lambda d: d.pop("covariance"), "field 'covariance' is missing"),
+    (lambda d: d.update(covariance="tied"), "field 'covariance' is 'tied'"),
+    # a diagonal file whose components carry full factors: the scales are missing
+    (lambda d: d.update(covariance="diag"), r"intervals\[0\].components\[0\].scale: .*holds 0"),
+])
+def test_covariance_field_errors(mutate, message):
+    d = _valid_dict()
+    mutate(d)
+    with pytest.raises(UserError, match=message):
+        parse_gmm_dict(d, source="gmm/jump.json")

@@ -100,3 +100,20 @@ def test_float16_storage_keeps_the_distribution():
     theirs = sk.score_samples(sk.sample(n)[0])
     se = np.sqrt(ours.var() / n + theirs.var() / n)
     assert abs(ours.mean() - theirs.mean()) < 4 * se
+
+
+def test_diagonal_gmm_samples_match_sklearn_and_the_scale_rule():
+    rng = np.random.default_rng(7)
+    x = np.concatenate([rng.normal(size=(600, 10)) * np.linspace(0.2, 2, 10) + 2, rng.normal(size=(600, 10)) - 2])
+    fit = fit_gmm(x, GMMConfig(max_components=2, max_attempts=2, covariance="diag"), seed=0)
+    gmm = parse_gmm_dict(gmm_file_dict("walk", "mlp", "add", np.zeros(10), [(30, 80, fit)]))
+    sk = fit.as_sklearn()
+    n = 3000
+    ours = sk.score_samples(sample_betas(gmm, 0, n, seed=5))
+    theirs = sk.score_samples(sk.sample(n)[0])
+    assert abs(ours.mean() - theirs.mean()) < 4 * np.sqrt(ours.var() / n + theirs.var() / n)
+    # docs/sampling.md §4.4 on a diagonal factor: beta_i = mu_i + d_i eps_i exactly (the browser's shortcut)
+    s = sample_code(gmm, 50, seed=11)
+    iv = gmm.intervals[0]
+    d = np.diag(iv["cholesky"][s.component])
+    assert np.array_equal(s.beta, iv["means"][s.component] + d * s.epsilon)

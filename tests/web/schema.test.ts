@@ -92,10 +92,11 @@ describe('malformed GMM files are rejected', () => {
     });
   }
 
-  it('a truncated Cholesky factor (valid base64, wrong length) names the component', () => {
+  it('a truncated covariance factor (valid base64, wrong length) names the component', () => {
     const g = copy(gmm);
-    g.intervals[0].components[0].cholesky = g.intervals[0].components[0].cholesky.slice(0, 40);
-    expect(() => decodeGmm(gmmSchema.parse(g), 'walk.json')).toThrow(/walk\.json: intervals\.0\.components\.0\.cholesky: expected \d+ float/);
+    const key = g.covariance === 'diag' ? 'scale' : 'cholesky';
+    g.intervals[0].components[0][key] = g.intervals[0].components[0][key].slice(0, 40);
+    expect(() => decodeGmm(gmmSchema.parse(g), 'walk.json')).toThrow(new RegExp(`walk\\.json: intervals\\.0\\.components\\.0\\.${key}: expected \\d+ float`));
   });
 });
 

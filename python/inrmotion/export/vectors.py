@@ -2,7 +2,8 @@
 
     python -m inrmotion.export.vectors --model public/models/default --out tests/vectors
 
-prng.json needs no model (docs/sampling.md §1–3); sampling.json, fk.json and decoder.json are computed from
+prng.json (docs/sampling.md §1–3) and gmm_formats.json (§4 on small files of each GMM form) need no model;
+sampling.json, fk.json and decoder.json are computed from
 the exported folder only (its GMM JSON, skeleton.json and decoder.onnx), exactly as the browser would see it.
 """
 
@@ -41,6 +42,46 @@ def prng_vectors() -> dict:
     }
 
 
+def gmm_format_vectors() -> dict:
+    """Small GMM files of every stored form (full and diagonal covariance, format 2, and a format-1 full file)
+    with Python's samples of them, so the browser's decoding of each form is pinned whatever the shipped
+    model uses."""
+    import numpy as np
+
+    from inrmotion.generative.gmm import GMMFit
+    from inrmotion.generative.gmm_json import gmm_file_dict
+    from inrmotion.generative.sampler import sample_code
+
+    rng = np.random.default_rng(2026)
+    dim = 6
+
+    def fit(covariance: str) -> GMMFit:
+        a = rng.normal(size=(2, dim, dim)) * 0.5
+        cov = np.einsum("kij,klj->kil", a, a) + 0.1 * np.eye(dim)
+        if covariance == "diag":
+            cov = np.stack([np.diag(np.diag(c)) for c in cov])
+        return GMMFit(weights=np.array([0.3, 0.7]), means=rng.normal(size=(2, dim)) * 2, covariances=cov,
+                      components=2, attempts=1, collapsed=False, population=100, covariance=covariance)
+
+    files = {}
+    for name, covariance, dtype, composition in (("full", "full", "float32", "concat"),
+                                                 ("diag", "diag", "float16", "add")):
+        files[name] = gmm_file_dict("walk", "mlp", composition, rng.normal(size=dim),
+                                    [(30, 70, fit(covariance)), (60, 120, fit(covariance))], dtype=dtype)
+    files["format_1_full"] = {k: v for k, v in files["full"].items() if k != "covariance"} | {"format_version": 1}
+    cases = []
+    for name, data in files.items():
+        for length, seed in ((30, 0), (65, 7), (120, 4294967295), (90, 12345)):
+            s = sample_code(data, length, seed)
+            cases.append({"file": name, "length": length, "seed": seed, "interval": s.interval,
+                          "component": s.component, "u": s.u, "beta": [float(v) for v in s.beta],
+                          "code": [float(v) for v in s.code]})
+    return {"format_version": 1,
+            "description": "docs/sampling.md §4 on small GMM files of each stored form (docs/artifacts.md): "
+                           "interval/component/u exactly, beta/code to ~1e-12.",
+            "files": files, "cases": cases}
+
+
 def write_json(path: Path, data: dict, indent: int | None = 1) -> None:
     """Atomic write (temp file in the same folder + rename)."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -62,7 +103,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("tests/vectors"))
     args = parser.parse_args(argv)
     write_json(args.out / "prng.json", prng_vectors())
-    written = ["prng.json"]
+    write_json(args.out / "gmm_formats.json", gmm_format_vectors())
+    written = ["prng.json", "gmm_formats.json"]
     if args.model is not None:
         from inrmotion.export.model_vectors import write_model_vectors
         from inrmotion.errors import UserError

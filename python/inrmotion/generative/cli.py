@@ -13,7 +13,7 @@ def cmd_fit(args) -> int:
                     d_overlap=args.d_overlap, dtype=args.dtype, seed=args.seed,
                     action_bytes=int(args.action_kb * 1000) if args.action_kb > 0 else None,
                     gmm=GMMConfig(max_components=args.max_components, max_attempts=args.max_attempts,
-                                  threads=args.threads))
+                                  covariance=args.covariance, threads=args.threads))
     fit_run(Path(args.run), cfg, actions=args.action)
     return 0
 
@@ -30,8 +30,8 @@ def cmd_generate(args) -> int:
 
 
 def register(sub) -> None:
-    from inrmotion.generative.fit import SHIPPED_ACTION_BYTES, FitConfig
-    from inrmotion.generative.gmm import GMMConfig
+    from inrmotion.generative.fit import SHIPPED_ACTION_BYTES, SHIPPED_COVARIANCE, FitConfig
+    from inrmotion.generative.gmm import COVARIANCES, GMMConfig
 
     d, g = FitConfig(), GMMConfig()
     p = sub.add_parser("fit", help="fit the length-conditional GMMs of a trained run (writes RUN/gmm/)")
@@ -47,6 +47,9 @@ def register(sub) -> None:
                    help=f"components to start from (default {g.max_components})")
     p.add_argument("--max-attempts", type=int, default=g.max_attempts,
                    help=f"seeds per component count before reducing it (default {g.max_attempts})")
+    p.add_argument("--covariance", choices=COVARIANCES, default=SHIPPED_COVARIANCE,
+                   help=f"component covariances: full (the paper's) or diag (2·beta_dim values per component, so "
+                        f"many more components fit the size budget; default {SHIPPED_COVARIANCE})")
     p.add_argument("--dtype", default=d.dtype, help=f"stored dtype, float32 or float16 (default {d.dtype})")
     p.add_argument("--action-kb", type=float, default=SHIPPED_ACTION_BYTES / 1000,
                    help=f"size budget per gmm/<action>.json in kB; lowers the starting components "

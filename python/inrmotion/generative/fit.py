@@ -17,12 +17,13 @@ from pathlib import Path
 import numpy as np
 
 from inrmotion.errors import UserError
-from inrmotion.generative.gmm import GMMConfig, fit_gmm
+from inrmotion.generative.gmm import COVARIANCES, GMMConfig, fit_gmm
 from inrmotion.generative.gmm_json import DTYPES, gmm_file_dict, write_json_atomic
 from inrmotion.generative.intervals import fit_intervals
 
 
 SHIPPED_ACTION_BYTES = 220_000  # `inrmotion fit`'s default: 3 components per interval, the default model ≤ 15 MB
+SHIPPED_COVARIANCE = "full"  # `inrmotion fit`'s default covariance type (docs/artifacts.md, "Size budget")
 
 
 @dataclass
@@ -56,6 +57,8 @@ class FitConfig:
             bad("--dtype", f"is {self.dtype!r}; use one of {sorted(DTYPES)}")
         if self.action_bytes is not None and self.action_bytes < 1:
             bad("--action-kb", f"is {self.action_bytes}; use a positive budget or 0 for none")
+        if self.gmm.covariance not in COVARIANCES:
+            bad("--covariance", f"is {self.gmm.covariance!r}; use one of {list(COVARIANCES)}")
         if self.gmm.max_components < 1 or self.gmm.max_attempts < 1:
             bad("--max-components/--max-attempts", "must be at least 1")
         return self
@@ -77,17 +80,18 @@ def decoder_id(run) -> str:
     return run.config.model.architecture
 
 
-def component_bytes(beta_dim: int, dtype: str) -> int:
-    """Bytes one component takes in the JSON: base64 of mean + packed Cholesky, plus the keys."""
-    values = beta_dim + beta_dim * (beta_dim + 1) // 2
-    return 4 * -(-values * DTYPES[dtype].itemsize // 3) + 60
+def component_bytes(beta_dim: int, dtype: str, covariance: str = "full") -> int:
+    """Bytes one component takes in the JSON: base64 of the mean and of the packed Cholesky factor (full) or
+    the standard deviations (diag), plus the keys."""
+    factor = beta_dim if covariance == "diag" else beta_dim * (beta_dim + 1) // 2
+    return sum(4 * -(-n * DTYPES[dtype].itemsize // 3) for n in (beta_dim, factor)) + 60
 
 
 def start_components(cfg: FitConfig, intervals: int, beta_dim: int) -> int:
     """The paper's 15, lowered so that intervals × components fit the per-action byte budget."""
     if cfg.action_bytes is None:
         return cfg.gmm.max_components
-    fit = cfg.action_bytes // (intervals * component_bytes(beta_dim, cfg.dtype))
+    fit = cfg.action_bytes // (intervals * component_bytes(beta_dim, cfg.dtype, cfg.gmm.covariance))
     return int(max(1, min(cfg.gmm.max_components, fit)))
 
 
@@ -99,8 +103,9 @@ def fit_action(reps: np.ndarray, lengths: np.ndarray, cfg: FitConfig, seed: int,
     gmm_cfg = replace(cfg.gmm, max_components=m)
     if m < cfg.gmm.max_components:
         log(f"  {len(intervals)} intervals: starting from {m} components per interval (size budget "
-            f"{cfg.action_bytes / 1000:.0f} kB per action, {component_bytes(reps.shape[2], cfg.dtype) / 1000:.1f} kB "
-            f"per component in {cfg.dtype})")
+            f"{cfg.action_bytes / 1000:.0f} kB per action, "
+            f"{component_bytes(reps.shape[2], cfg.dtype, cfg.gmm.covariance) / 1000:.1f} kB per component, "
+            f"{cfg.gmm.covariance} covariance in {cfg.dtype})")
     out = []
     for i, iv in enumerate(intervals):
         inside = (lengths >= iv.start) & (lengths <= iv.end)

@@ -4,6 +4,9 @@ A fit is *collapsed* when some component mean lies within `collapse_ratio` (10%)
 representation magnitude of some training representation: such a component memorises a single training
 code instead of modelling a population. A collapsed fit is refitted with another seed, up to `max_attempts`
 times; if every attempt collapses, the number of components is reduced by one and the search repeats.
+
+Covariances are full (the paper's) or diagonal. A diagonal component costs 2·D stored values instead of
+D + D(D+1)/2, so the same file size holds ~60× more components (docs/artifacts.md, "Size budget").
 """
 
 from __future__ import annotations
@@ -17,9 +20,13 @@ from sklearn.mixture import GaussianMixture
 from threadpoolctl import threadpool_limits
 
 
+COVARIANCES = ("full", "diag")
+
+
 @dataclass(frozen=True)
 class GMMConfig:
     max_components: int = 15  # the paper's starting number of components
+    covariance: str = "full"  # "full" (the paper's) or "diag" (sklearn covariance_type)
     max_attempts: int = 100  # seeds tried per number of components before reducing it
     collapse_ratio: float = 0.1  # of the average representation magnitude
     reg_covar: float = 1e-6  # sklearn's default diagonal regulariser
@@ -33,11 +40,12 @@ class GMMConfig:
 class GMMFit:
     weights: np.ndarray  # [M] float64, sums to 1
     means: np.ndarray  # [M, D] float64
-    covariances: np.ndarray  # [M, D, D] float64
+    covariances: np.ndarray  # [M, D, D] float64 (a diagonal fit is stored as diagonal matrices)
     components: int  # M, the number kept
     attempts: int  # fits tried in all (over every number of components)
     collapsed: bool  # True only if even the 1-component fit collapsed (kept anyway: nothing smaller exists)
     population: int  # representations fitted
+    covariance: str = "full"  # the covariance type fitted; "diag" means every matrix above is diagonal
 
     def cholesky(self) -> np.ndarray:
         """Lower-triangular factors [M, D, D] of the covariances; raises ValueError if one is not PD."""
@@ -88,12 +96,14 @@ def is_collapsed(means: np.ndarray, x: np.ndarray, threshold: float, x_sqnorm: n
 
 
 def fit_gmm(x: np.ndarray, config: GMMConfig = GMMConfig(), seed: int = 0) -> GMMFit:
-    """Fit a full-covariance GMM to representations x [N, D] with collapse detection.
+    """Fit a GMM (config.covariance: full or diagonal) to representations x [N, D] with collapse detection.
 
     Seeds are seed, seed + 1, … in order, so the whole search is deterministic.
     """
     x = np.asarray(x, dtype=np.float64)
     n = x.shape[0]
+    if config.covariance not in COVARIANCES:
+        raise ValueError(f"fit_gmm: covariance {config.covariance!r}; use one of {COVARIANCES}")
     if n < 2:
         raise ValueError(f"fit_gmm: need at least 2 representations, got {n}")
     threshold = collapse_threshold(x, config.collapse_ratio)
@@ -105,21 +115,23 @@ def fit_gmm(x: np.ndarray, config: GMMConfig = GMMConfig(), seed: int = 0) -> GM
         warnings.simplefilter("ignore", ConvergenceWarning)
         for m in range(min(config.max_components, n), 0, -1):
             for _ in range(config.max_attempts):
-                gm = GaussianMixture(n_components=m, covariance_type="full", reg_covar=config.reg_covar,
+                gm = GaussianMixture(n_components=m, covariance_type=config.covariance, reg_covar=config.reg_covar,
                                      max_iter=config.max_iter, random_state=next_seed)
                 next_seed += 1
                 attempts += 1
                 gm.fit(x)
                 last = gm
                 if not is_collapsed(gm.means_, x, threshold, x_sqnorm):
-                    return _to_fit(gm, attempts, False, n)
+                    return _to_fit(gm, attempts, False, n, config.covariance)
                 if m == 1:
                     break  # a single component is deterministic: more seeds give the same fit
-    return _to_fit(last, attempts, True, n)
+    return _to_fit(last, attempts, True, n, config.covariance)
 
 
-def _to_fit(gm: GaussianMixture, attempts: int, collapsed: bool, n: int) -> GMMFit:
+def _to_fit(gm: GaussianMixture, attempts: int, collapsed: bool, n: int, covariance: str) -> GMMFit:
     w = np.asarray(gm.weights_, dtype=np.float64)
-    return GMMFit(weights=w / w.sum(), means=np.array(gm.means_, dtype=np.float64),
-                  covariances=np.array(gm.covariances_, dtype=np.float64), components=len(w),
-                  attempts=attempts, collapsed=collapsed, population=n)
+    cov = np.array(gm.covariances_, dtype=np.float64)
+    if covariance == "diag":
+        cov = np.stack([np.diag(v) for v in cov])  # [M, D] variances → [M, D, D]
+    return GMMFit(weights=w / w.sum(), means=np.array(gm.means_, dtype=np.float64), covariances=cov,
+                  components=len(w), attempts=attempts, collapsed=collapsed, population=n, covariance=covariance)

@@ -1,8 +1,10 @@
 """The per-action GMM file (docs/artifacts.md, gmm/<action>.json): writing, reading and validation.
 
-Covariances are stored as their lower-triangular Cholesky factors, row by row. Every factor is validated
+Full covariances are stored as their lower-triangular Cholesky factors, row by row (`cholesky`); diagonal
+ones as their standard deviations (`scale`, the diagonal of the same factor). Every factor is validated
 positive definite before writing and again after rounding to the stored dtype (a triangular factor with a
 positive diagonal always gives a positive-definite covariance L·Lᵀ), so the browser never sees a bad one.
+Format 1 files (full covariances, no `covariance` field) are still read.
 """
 
 from __future__ import annotations
@@ -18,9 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from inrmotion.errors import UserError
-from inrmotion.generative.gmm import GMMFit, cholesky_factors
+from inrmotion.generative.gmm import COVARIANCES, GMMFit, cholesky_factors
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)  # 1: before the `covariance` field; always full
 DTYPES = {"float32": np.dtype("<f4"), "float16": np.dtype("<f2"), "float64": np.dtype("<f8")}
 COMPOSITIONS = ("concat", "add")
 
@@ -63,7 +66,9 @@ class GMMFile:
     alpha_dim: int
     alpha_mean: np.ndarray  # [alpha_dim]
     dtype: str
-    intervals: list[dict]  # start, end, weights [M], means [M, D], cholesky [M, D, D], fit
+    # start, end, weights [M], means [M, D], cholesky [M, D, D] (diagonal matrices for covariance "diag"), fit
+    intervals: list[dict]
+    covariance: str = "full"
     source: str = "<memory>"
 
     @property
@@ -78,6 +83,10 @@ def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits:
     if dtype not in DTYPES:
         raise UserError(f"{where}: dtype {dtype!r} is not supported; use one of {sorted(DTYPES)}")
     alpha_mean = np.asarray(alpha_mean, dtype=np.float64).reshape(-1)
+    kinds = {fit.covariance for _, _, fit in fits}
+    if len(kinds) != 1:
+        raise UserError(f"{where}: action '{action}' mixes covariance types {sorted(kinds)}; fit all its intervals alike")
+    covariance = kinds.pop()
     intervals = []
     beta_dim = None
     for i, (start, end, fit) in enumerate(fits):
@@ -89,18 +98,21 @@ def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits:
         beta_dim = fit.means.shape[1]
         components = []
         for k in range(fit.components):
-            stored = tril_unpack(tril_pack(chol[k]).astype(DTYPES[dtype]).astype(np.float64), beta_dim)
-            if not np.all(np.diag(stored) > 0) or not np.all(np.isfinite(stored)):
+            key, values = ("scale", np.diag(chol[k])) if covariance == "diag" else ("cholesky", tril_pack(chol[k]))
+            stored = values.astype(DTYPES[dtype]).astype(np.float64)
+            diagonal = stored if covariance == "diag" else np.diag(tril_unpack(stored, beta_dim))
+            if not np.all(diagonal > 0) or not np.all(np.isfinite(stored)):
                 raise UserError(f"{where}: action '{action}', interval {i}, component {k}: the Cholesky factor "
                                 f"is not positive definite once rounded to {dtype}; store float32")
             components.append({"weight": float(fit.weights[k]), "mean": encode_array(fit.means[k], dtype),
-                               "cholesky": encode_array(tril_pack(chol[k]), dtype)})
+                               key: encode_array(values, dtype)})
         intervals.append({"start": int(start), "end": int(end), "components": components,
                           "fit": {"components": fit.components, "attempts": fit.attempts,
                                   "population": fit.population, "collapsed": fit.collapsed}})
     return {"format_version": FORMAT_VERSION, "action": action, "decoder": decoder, "composition": composition,
             "beta_dim": int(beta_dim), "alpha_dim": int(alpha_mean.size),
-            "alpha_mean": [float(v) for v in alpha_mean], "dtype": dtype, "intervals": intervals}
+            "alpha_mean": [float(v) for v in alpha_mean], "dtype": dtype, "covariance": covariance,
+            "intervals": intervals}
 
 
 def write_json_atomic(path: Path, data: dict) -> int:
@@ -141,8 +153,13 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
                 "dtype", "intervals"):
         if key not in data:
             bad(key, "is missing")
-    if data["format_version"] != FORMAT_VERSION:
-        bad("format_version", f"is {data['format_version']!r}, this reader knows {FORMAT_VERSION}")
+    if data["format_version"] not in READABLE_VERSIONS:
+        bad("format_version", f"is {data['format_version']!r}, this reader knows {list(READABLE_VERSIONS)}")
+    if data["format_version"] >= 2 and "covariance" not in data:
+        bad("covariance", "is missing")
+    covariance = data.get("covariance", "full")
+    if covariance not in COVARIANCES:
+        bad("covariance", f"is {covariance!r}, expected one of {list(COVARIANCES)}")
     if data["dtype"] not in DTYPES:
         bad("dtype", f"is {data['dtype']!r}, expected one of {sorted(DTYPES)}")
     if data["composition"] not in COMPOSITIONS:
@@ -171,12 +188,12 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
             bad(f"{where}.components[*].weight", f"must be non-negative and sum to 1 (sum {weights.sum()!r})")
         means = np.stack([decode_array(c.get("mean", ""), dtype, d, f"{source}: {where}.components[{k}].mean")
                           for k, c in enumerate(comps)])
-        chol = np.stack([tril_unpack(decode_array(c.get("cholesky", ""), dtype, d * (d + 1) // 2,
-                                                  f"{source}: {where}.components[{k}].cholesky"), d)
+        key = "scale" if covariance == "diag" else "cholesky"
+        chol = np.stack([_factor(c.get(key, ""), covariance, dtype, d, f"{source}: {where}.components[{k}].{key}")
                          for k, c in enumerate(comps)])
         for k in range(len(comps)):
             if not np.all(np.isfinite(chol[k])) or not np.all(np.diag(chol[k]) > 0) or not np.all(np.isfinite(means[k])):
-                bad(f"{where}.components[{k}].cholesky", "is not a positive-definite Cholesky factor "
+                bad(f"{where}.components[{k}].{key}", "is not a positive-definite Cholesky factor "
                     "(non-positive diagonal or non-finite values)")
         intervals.append({"start": iv["start"], "end": iv["end"], "weights": weights, "means": means,
                           "cholesky": chol, "fit": iv.get("fit", {})})
@@ -186,4 +203,12 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
             bad("intervals", f"leave lengths {covered + 1}..{start - 1} uncovered; they must cover the whole range")
         covered = end if covered is None else max(covered, end)
     return GMMFile(action=data["action"], decoder=data["decoder"], composition=data["composition"], beta_dim=d,
-                   alpha_dim=da, alpha_mean=alpha, dtype=dtype, intervals=intervals, source=source)
+                   alpha_dim=da, alpha_mean=alpha, dtype=dtype, intervals=intervals, covariance=covariance,
+                   source=source)
+
+
+def _factor(text: str, covariance: str, dtype: str, d: int, where: str) -> np.ndarray:
+    """The [D, D] lower-triangular factor of one component: unpacked `cholesky`, or diag(`scale`)."""
+    if covariance == "diag":
+        return np.diag(decode_array(text, dtype, d, where))
+    return tril_unpack(decode_array(text, dtype, d * (d + 1) // 2, where), d)

@@ -104,7 +104,8 @@ const base64 = z.string().regex(/^[A-Za-z0-9+/]*={0,2}$/, 'must be base64');
 
 export const gmmSchema = z
   .object({
-    format_version: z.literal(1),
+    // 1: before the covariance field (always full); 2: `covariance` says how components store their factor.
+    format_version: z.union([z.literal(1), z.literal(2)]),
     action: z.string(),
     decoder: z.string().optional(),
     composition: z.enum(['concat', 'add']),
@@ -112,18 +113,32 @@ export const gmmSchema = z
     alpha_dim: posInt,
     alpha_mean: z.array(z.number()),
     dtype: z.enum(DTYPES),
+    covariance: z.enum(['full', 'diag']).optional(),
     intervals: z
       .array(
         z.object({
           start: posInt,
           end: posInt,
-          components: z.array(z.object({ weight: z.number().min(0).max(1), mean: base64, cholesky: base64 })).min(1),
+          components: z
+            .array(z.object({ weight: z.number().min(0).max(1), mean: base64, cholesky: base64.optional(), scale: base64.optional() }))
+            .min(1),
         }).loose(),
       )
       .min(1),
   })
   .loose()
   .superRefine((g, ctx) => {
+    if (g.format_version === 2 && g.covariance === undefined) {
+      ctx.addIssue({ code: 'custom', path: ['covariance'], message: 'is missing (format_version 2 needs "full" or "diag")' });
+    }
+    const factor = g.covariance === 'diag' ? 'scale' : 'cholesky';
+    g.intervals.forEach((iv, i) =>
+      iv.components.forEach((c, k) => {
+        if (c[factor] === undefined) {
+          ctx.addIssue({ code: 'custom', path: ['intervals', i, 'components', k, factor], message: `is missing (covariance "${g.covariance ?? 'full'}")` });
+        }
+      }),
+    );
     if (g.alpha_mean.length !== g.alpha_dim) {
       ctx.addIssue({ code: 'custom', path: ['alpha_mean'], message: `has ${g.alpha_mean.length} values, alpha_dim is ${g.alpha_dim}` });
     }

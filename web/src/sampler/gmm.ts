@@ -3,11 +3,17 @@ import { decodeFloats } from '../manifest/binary';
 import { ArtifactError } from '../manifest/errors';
 import type { GmmFile } from '../manifest/schema';
 
+/** The component's Cholesky factor L (β = μ + L·ε): full, or diagonal (L = diag(scale)). */
+export type CovarianceFactor =
+  /** Lower triangle packed row by row: L00, L10, L11, L20, … */
+  | { kind: 'full'; packed: Float64Array }
+  /** The standard deviations: the diagonal of L. */
+  | { kind: 'diag'; scale: Float64Array };
+
 export interface GmmComponent {
   weight: number;
   mean: Float64Array;
-  /** Lower-triangular Cholesky factor, packed row by row: L00, L10, L11, L20, … */
-  cholesky: Float64Array;
+  factor: CovarianceFactor;
 }
 
 export interface GmmInterval {
@@ -32,6 +38,7 @@ export interface ActionGmm {
 export function decodeGmm(g: GmmFile, file: string): ActionGmm {
   const D = g.beta_dim;
   const packed = (D * (D + 1)) / 2;
+  const diag = g.covariance === 'diag';
   if (g.composition === 'add' && g.alpha_dim !== D) {
     throw new ArtifactError(file, `composition "add" needs alpha_dim = beta_dim, got ${g.alpha_dim} and ${D}`);
   }
@@ -42,9 +49,17 @@ export function decodeGmm(g: GmmFile, file: string): ActionGmm {
       const where = `intervals.${i}.components.${k}`;
       const mean = decodeFloats(c.mean, g.dtype, D);
       if (!mean) throw new ArtifactError(file, `${where}.mean: expected ${D} ${g.dtype} values (beta_dim)`);
-      const cholesky = decodeFloats(c.cholesky, g.dtype, packed);
-      if (!cholesky) throw new ArtifactError(file, `${where}.cholesky: expected ${packed} ${g.dtype} values (beta_dim·(beta_dim+1)/2)`);
-      return { weight: c.weight, mean, cholesky };
+      let factor: CovarianceFactor;
+      if (diag) {
+        const scale = decodeFloats(c.scale ?? '', g.dtype, D);
+        if (!scale) throw new ArtifactError(file, `${where}.scale: expected ${D} ${g.dtype} values (beta_dim)`);
+        factor = { kind: 'diag', scale };
+      } else {
+        const values = decodeFloats(c.cholesky ?? '', g.dtype, packed);
+        if (!values) throw new ArtifactError(file, `${where}.cholesky: expected ${packed} ${g.dtype} values (beta_dim·(beta_dim+1)/2)`);
+        factor = { kind: 'full', packed: values };
+      }
+      return { weight: c.weight, mean, factor };
     }),
   }));
   return {

@@ -41,13 +41,19 @@ export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number
   }
 
   const D = gmm.betaDim;
-  const { mean, cholesky } = comps[component]!;
+  const { mean, factor } = comps[component]!;
   const eps = rng.normals(D);
   const beta = new Float64Array(D);
-  for (let i = 0, row = 0; i < D; row += ++i) {
-    let s = 0;
-    for (let j = 0; j <= i; j++) s += cholesky[row + j]! * eps[j]!;
-    beta[i] = mean[i]! + s;
+  if (factor.kind === 'diag') {
+    // The full rule below on L = diag(scale): the off-diagonal terms add exact zeros.
+    for (let i = 0; i < D; i++) beta[i] = mean[i]! + factor.scale[i]! * eps[i]!;
+  } else {
+    const L = factor.packed;
+    for (let i = 0, row = 0; i < D; row += ++i) {
+      let s = 0;
+      for (let j = 0; j <= i; j++) s += L[row + j]! * eps[j]!;
+      beta[i] = mean[i]! + s;
+    }
   }
 
   const alpha = gmm.alphaMean;
