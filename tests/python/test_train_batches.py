@@ -73,3 +73,46 @@ def test_length_buckets_cover_every_sequence_once_with_similar_lengths():
     # Random batches of 16 from 30..150 span ~100 frames; sorted with an 8-frame jitter only a few.
     assert max(spread) <= 20, spread
     assert length_buckets(lengths, 16, g)[0].tolist() != chunks[0].tolist()  # varies between epochs
+
+
+def test_neighbours_pair_every_random_frame_with_its_successor():
+    packed = _packed()
+    g = torch.Generator().manual_seed(4)
+    idx = torch.tensor([0, 1, 2])
+    for _ in range(20):
+        b = temporal_batch(packed, idx, "random", 5, g, neighbours=True)
+        t, (a, s) = b["t"], b["pairs"]
+        assert t.shape == (3, 10) and a.tolist() == [0, 2, 4, 6, 8] and s.tolist() == [1, 3, 5, 7, 9]
+        assert torch.equal(t[:, s] - t[:, a], torch.ones(3, 5))
+        assert len(set(t[1, a].tolist())) == 5  # 5 distinct anchors even in the 8-frame sequence
+        assert bool((t.max(1).values < packed.lengths[idx]).all())
+        assert torch.equal(b["motion"][..., 0], t)  # targets follow the frames
+    c = temporal_batch(packed, idx, "consecutive", 12, g, neighbours=True)
+    assert c["pairs"][0].tolist() == list(range(11)) and c["pairs"][1].tolist() == list(range(1, 12))
+
+
+def test_velocity_term_prices_jitter_not_a_smooth_offset():
+    from inrmotion.train.config import LossConfig
+    from inrmotion.train.losses import reconstruction_terms
+    from inrmotion.train.batches import fk_from_motion
+
+    ds = synthetic_dataset(5, lengths=(30, 40), index_root=True)
+    packed = PackedMotions.from_dataset(ds)
+    b = temporal_batch(packed, torch.tensor([0, 1]), "random", 5, torch.Generator().manual_seed(0), neighbours=True)
+    cfg = LossConfig(velocity=1.0)
+    scaling = type("S", (), {"scale": torch.ones(b["motion"].shape[-1])})()
+
+    def velocity(pred):
+        return float(reconstruction_terms(pred, b, ds.skeleton, cfg, scaling)["velocity"])
+
+    assert velocity(b["motion"]) < 1e-10  # exact motion
+    shifted = b["motion"].clone()
+    shifted[..., :3] += 0.3  # a constant root offset moves every joint alike in both frames: no velocity error
+    assert velocity(shifted) < 1e-10
+    jitter = b["motion"].clone()
+    jitter[:, 1::2, 0] += 0.01  # every successor 1 cm further along x: each joint's displacement is 1 cm off
+    assert abs(velocity(jitter) - 1e-4 / 3) < 1e-4 * 1e-4 / 3  # mean over xyz of (0.01 m)² on x only (float32)
+    a, s = b["pairs"]
+    joints = fk_from_motion(ds.skeleton, jitter)
+    manual = ((joints[:, s] - joints[:, a]) - (b["joints"][:, s] - b["joints"][:, a])).square().mean()
+    assert abs(velocity(jitter) - float(manual)) < 1e-10

@@ -106,3 +106,15 @@ def test_whole_set_pass_in_length_buckets_equals_one_batch():
     for a, b in zip(grads[0], grads[1]):
         for ga, gb in zip(a, b):
             torch.testing.assert_close(ga, gb, rtol=1e-4, atol=1e-6)
+
+
+@pytest.mark.parametrize("architecture", ["mlp", "transformer"])
+def test_velocity_loss_trains_and_is_logged_with_its_frame_share(architecture):
+    cfg = _cfg(architecture)
+    cfg.loss.velocity = 5.0
+    tr = Trainer(cfg, synthetic_dataset(6), None, progress=False)
+    if architecture == "mlp":  # R-N with successors: 2N frames per sequence in the pass's frame count
+        assert tr._pass_frames() == 2 * cfg.frames * tr.packed.count
+    before = _snapshot(tr.model.decoder)
+    terms = tr._decoder_pass()
+    assert terms["velocity"] > 0 and not _same(before, _snapshot(tr.model.decoder))

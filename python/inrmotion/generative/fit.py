@@ -23,7 +23,7 @@ from inrmotion.generative.intervals import fit_intervals
 
 
 SHIPPED_ACTION_BYTES = 220_000  # `inrmotion fit`'s default: 3 components per interval, the default model ≤ 15 MB
-SHIPPED_COVARIANCE = "full"  # `inrmotion fit`'s default covariance type (docs/artifacts.md, "Size budget")
+SHIPPED_COVARIANCE = "diag"  # `inrmotion fit`'s default covariance type (docs/artifacts.md, "Size budget")
 
 
 @dataclass

@@ -131,19 +131,34 @@ def sample_consecutive_frames(lengths: torch.Tensor, n: int, generator: torch.Ge
 
 
 def temporal_batch(packed: PackedMotions, index: torch.Tensor, temporal: str, n: int,
-                   generator: torch.Generator) -> dict:
-    """Frames, targets and mask for the sequences ``index``."""
+                   generator: torch.Generator, neighbours: bool = False) -> dict:
+    """Frames, targets and mask for the sequences ``index``.
+
+    ``neighbours`` (for the velocity loss): R-N frames come with their successors, laid out t_0, t_0 + 1,
+    t_1, t_1 + 1, … (2N columns; the N anchors are drawn below L − 1). "pairs" [2, P] holds the column
+    indices (a, b) of every frame pair one frame apart: the interleaved pairs for R-N, neighbouring columns
+    for C-N crops (a pair counts only where both frames are real).
+    """
     lengths = packed.lengths[index]
-    if temporal == "random":
+    if temporal == "random" and neighbours:
+        anchors = sample_random_frames(lengths - 1, n, generator)
+        frames = torch.stack([anchors, anchors + 1], dim=2).reshape(len(index), 2 * n)
+        mask = torch.ones_like(frames, dtype=torch.bool)
+        pairs = torch.stack([torch.arange(0, 2 * n, 2), torch.arange(1, 2 * n, 2)])
+    elif temporal == "random":
         frames = sample_random_frames(lengths, n, generator)
         mask = torch.ones_like(frames, dtype=torch.bool)
     else:
         frames, mask = sample_consecutive_frames(lengths, n, generator)
+        pairs = torch.stack([torch.arange(frames.shape[1] - 1), torch.arange(1, frames.shape[1])])
     rows = index[:, None]
-    return {
+    batch = {
         "index": index,
         "t": frames.to(torch.float32),
         "mask": mask,
         "motion": packed.motion[rows, frames],
         "joints": packed.joints[rows, frames],
     }
+    if neighbours:
+        batch["pairs"] = pairs
+    return batch

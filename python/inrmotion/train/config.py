@@ -55,6 +55,9 @@ class LossConfig:
     joints: float = 1.0  # MSE on joint positions through FK (metres)
     root: float = 1.0  # MSE on the root trajectory (metres)
     kl: float = 1e-5  # weight of both KL terms
+    # Not in the paper: MSE on global joint displacements between frames t and t + 1 (m per frame). R-N
+    # batches then carry each frame's successor too (2N frames per sequence). 0 = off.
+    velocity: float = 0.0
     # "global": joints include the root translation (the paper); "root_relative": the root only enters
     # through its own term, so long travelling sequences do not dominate the limbs.
     joint_frame: str = "global"
@@ -150,7 +153,7 @@ class TrainConfig:
             v = getattr(o, name)
             if v is not None and v <= 0:
                 bad(f"optim.{name}", f"is {v}", "use a positive batch size or null (all sequences)")
-        for name in ("rotation", "joints", "root", "kl"):
+        for name in ("rotation", "joints", "root", "kl", "velocity"):
             if getattr(lo, name) < 0:
                 bad(f"loss.{name}", f"is {getattr(lo, name)}", "use a weight >= 0")
         if self.epochs <= 0:

@@ -1,5 +1,6 @@
 """The paper's loss: MSE on 6D rotations + MSE on joint positions through FK + MSE on the root trajectory
-+ KL of both codes to N(0, I) (summed over dimensions, averaged over the batch)."""
++ KL of both codes to N(0, I) (summed over dimensions, averaged over the batch), and optionally (not in the
+paper; weight 0 by default) an MSE on joint velocities between neighbouring frames."""
 
 from __future__ import annotations
 
@@ -41,7 +42,21 @@ def reconstruction_terms(pred: torch.Tensor, batch: dict, skeleton, loss_cfg, sc
             joints = fk_from_motion(skeleton, pred, with_root=False)
             target_joints = batch["joints"] - target[..., None, :3]
         terms["joints"] = _masked_mean((joints - target_joints).square(), mask)
+    if loss_cfg.velocity > 0:
+        terms["velocity"] = _velocity_term(pred, batch, skeleton)
     return terms
+
+
+def _velocity_term(pred: torch.Tensor, batch: dict, skeleton) -> torch.Tensor:
+    """MSE between predicted and real global joint displacements from frame t to t + 1 (metres per frame),
+    over the batch's frame pairs. An MLP decodes each frame independently, so errors that change from
+    frame to frame (jitter, the evaluation's jerk) cost nothing in the per-frame terms; this term prices them."""
+    a, b = batch["pairs"]
+    joints = fk_from_motion(skeleton, pred)
+    velocity = joints[:, b] - joints[:, a]
+    target = batch["joints"][:, b] - batch["joints"][:, a]
+    both = batch["mask"][:, a] & batch["mask"][:, b]
+    return _masked_mean((velocity - target).square(), both)
 
 
 KL_TERMS = ("kl_sequence", "kl_action")
@@ -52,5 +67,5 @@ def total_loss(terms: dict, loss_cfg, frame_share: float = 1.0, sequence_share: 
     share of the pass's real frames (reconstruction terms are means over frames) and of its sequences (KL
     is a mean over sequences), so the summed chunks equal one loss over the whole set."""
     weights = {"rotation": loss_cfg.rotation, "root": loss_cfg.root, "joints": loss_cfg.joints,
-               "kl_sequence": loss_cfg.kl, "kl_action": loss_cfg.kl}
+               "velocity": loss_cfg.velocity, "kl_sequence": loss_cfg.kl, "kl_action": loss_cfg.kl}
     return sum(weights[k] * v * (sequence_share if k in KL_TERMS else frame_share) for k, v in terms.items())
