@@ -110,7 +110,8 @@ try {
     await page2.evaluate(([id, a]) => window.inrMotion.benchSample(id, a, 60, 200), [d.id, action]);
     const batches = [];
     for (let i = 0; i < 7; i++) batches.push(await page2.evaluate(([id, a]) => window.inrMotion.benchSample(id, a, 60, 500), [d.id, action]));
-    results.sample_us[d.id] = { median: median(batches) * 1000, action, length: 60, beta_dim: d.beta_dim };
+    const gmmFile = JSON.parse(readFileSync(`public/models/${MODEL}/${d.gmm[action].file}`, 'utf8'));
+    results.sample_us[d.id] = { median: median(batches) * 1000, action, length: 60, beta_dim: d.beta_dim, covariance: gmmFile.covariance ?? 'full' };
     log(`${d.id} GMM sample: median ${(median(batches) * 1000).toFixed(1)} µs`);
   }
   await twoThreads.context.close();
@@ -144,7 +145,7 @@ const rows = [
       Object.entries(byLen).map(([L, r]) => [`${dec(id)} decode, ${L} frames, ${threads} (median of ${r.runs}; p90 ${f(r.p90)} ms)`, `${f(r.median)} ms`, L === '60' ? (id === 'mlp' ? '≤ 3 ms' : '≤ 20 ms') : '—']),
     ),
   ),
-  ...Object.entries(results.sample_us).map(([id, r]) => [`GMM sample, one code (${dec(id)}, β ${r.beta_dim}-d, full covariance)`, `${f(r.median, 1)} µs`, '≤ 50 µs']),
+  ...Object.entries(results.sample_us).map(([id, r]) => [`GMM sample, one code (${dec(id)}, β ${r.beta_dim}-d, ${r.covariance} covariance)`, `${f(r.median, 1)} µs`, '≤ 50 µs']),
   ['JS time per animation frame, compare view with 6 panels (median; p95)', `${f(results.frame_js_ms_6_panels.median)} ms; ${f(results.frame_js_ms_6_panels.p95)} ms`, '—'],
   ['Shipped model folder', `${f(results.model_bytes / 1e6, 1)} MB`, '≤ 15 MB'],
 ];

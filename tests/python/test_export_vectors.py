@@ -81,6 +81,7 @@ def test_decoder_and_fk_vectors_are_current(manifest):
 
 def test_sampling_vectors_by_hand(manifest):
     """β recomputed from the raw GMM file with plain loops (decoding base64 here, not via the library)."""
+    covariances = set()
     for case in _committed("sampling.json")["cases"]:
         dec = next(d for d in manifest["decoders"] if d["id"] == case["decoder"])
         g = json.loads((MODEL / dec["gmm"][case["action"]]["file"]).read_text())
@@ -97,19 +98,25 @@ def test_sampling_vectors_by_hand(manifest):
                 break
         assert (u, k) == (case["u"], case["component"])
         D = g["beta_dim"]
+        covariances.add(g["covariance"])
         mean = np.frombuffer(base64.b64decode(iv["components"][k]["mean"]), dt).astype(float)
-        packed = np.frombuffer(base64.b64decode(iv["components"][k]["cholesky"]), dt).astype(float)
         eps = rng.normals(D)
-        beta, p = [], 0
-        for i in range(D):
-            s = 0.0
-            for j in range(i + 1):
-                s += packed[p] * eps[j]
-                p += 1
-            beta.append(mean[i] + s)
+        beta = []
+        if g["covariance"] == "diag":
+            scale = np.frombuffer(base64.b64decode(iv["components"][k]["scale"]), dt).astype(float)
+            beta = [mean[i] + scale[i] * eps[i] for i in range(D)]
+        else:
+            packed, p = np.frombuffer(base64.b64decode(iv["components"][k]["cholesky"]), dt).astype(float), 0
+            for i in range(D):
+                s = 0.0
+                for j in range(i + 1):
+                    s += packed[p] * eps[j]
+                    p += 1
+                beta.append(mean[i] + s)
         assert beta == case["beta"]
         alpha = g["alpha_mean"]
         assert case["code"] == (beta + alpha if g["composition"] == "concat" else [b + a for b, a in zip(beta, alpha)])
+    assert covariances == {"full", "diag"}  # the shipped model has both forms: both are checked here
 
 
 def test_fk_vectors_by_hand():

@@ -10,7 +10,7 @@ import pytest
 from fitted_run import FAST_FIT, make_run
 from inrmotion.cli import main
 from inrmotion.errors import UserError
-from inrmotion.generative.fit import (SHIPPED_ACTION_BYTES, FitConfig, action_file_name, component_bytes, draw_representations, fit_run,
+from inrmotion.generative.fit import (SHIPPED_ACTION_BYTES, SHIPPED_COVARIANCE, FitConfig, action_file_name, component_bytes, draw_representations, fit_run,
                                       start_components)
 from inrmotion.generative.generate import generate, save_npz
 from inrmotion.generative.gmm import GMMConfig, GMMFit
@@ -139,3 +139,15 @@ def test_generate_without_fit_and_fit_bad_input(tmp_path, capsys):
     assert not (path / "gmm").exists()
     assert main(["fit", "--run", str(tmp_path / "nothing")]) == 2
     assert "not a run folder" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("architecture", ["mlp", "transformer"])
+def test_fit_without_covariance_uses_the_decoders_default(tmp_path, architecture):
+    path = make_run(tmp_path / architecture, architecture=architecture)
+    lines = []
+    cfg = replace(CFG, gmm=replace(CFG.gmm, covariance=None))
+    report = fit_run(path, cfg, actions=["walk"], log=lines.append)
+    expected = SHIPPED_COVARIANCE[architecture]
+    assert read_gmm_file(path / "gmm" / "walk.json").covariance == expected
+    assert report["config"]["gmm"]["covariance"] == expected  # the log records what was fitted
+    assert any(f"{expected} covariances (the default for the {architecture} decoder" in line for line in lines)

@@ -115,4 +115,4 @@ def test_velocity_term_prices_jitter_not_a_smooth_offset():
     a, s = b["pairs"]
     joints = fk_from_motion(ds.skeleton, jitter)
     manual = ((joints[:, s] - joints[:, a]) - (b["joints"][:, s] - b["joints"][:, a])).square().mean()
-    assert abs(velocity(jitter) - float(manual)) < 1e-10
+    assert abs(velocity(jitter) - float(manual)) < 1e-4 * float(manual)  # float32 FK, roots up to 39 m

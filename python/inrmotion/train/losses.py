@@ -35,24 +35,27 @@ def reconstruction_terms(pred: torch.Tensor, batch: dict, skeleton, loss_cfg, sc
         "rotation": _masked_mean(rot.square(), mask),
         "root": _masked_mean(root.square(), mask),
     }
+    joints = None  # global joint positions of pred, computed once for the terms that need them
+    if loss_cfg.joints > 0 or loss_cfg.velocity > 0:
+        # FK's root translation moves every joint alike: global = root-relative + root
+        relative = fk_from_motion(skeleton, pred, with_root=False)
+        joints = relative + pred[..., None, :3]
     if loss_cfg.joints > 0:
         if loss_cfg.joint_frame == "global":
-            joints, target_joints = fk_from_motion(skeleton, pred), batch["joints"]
+            terms["joints"] = _masked_mean((joints - batch["joints"]).square(), mask)
         else:
-            joints = fk_from_motion(skeleton, pred, with_root=False)
             target_joints = batch["joints"] - target[..., None, :3]
-        terms["joints"] = _masked_mean((joints - target_joints).square(), mask)
+            terms["joints"] = _masked_mean((relative - target_joints).square(), mask)
     if loss_cfg.velocity > 0:
-        terms["velocity"] = _velocity_term(pred, batch, skeleton)
+        terms["velocity"] = _velocity_term(joints, batch)
     return terms
 
 
-def _velocity_term(pred: torch.Tensor, batch: dict, skeleton) -> torch.Tensor:
-    """MSE between predicted and real global joint displacements from frame t to t + 1 (metres per frame),
-    over the batch's frame pairs. An MLP decodes each frame independently, so errors that change from
-    frame to frame (jitter, the evaluation's jerk) cost nothing in the per-frame terms; this term prices them."""
+def _velocity_term(joints: torch.Tensor, batch: dict) -> torch.Tensor:
+    """MSE between predicted (``joints``, global) and real joint displacements from frame t to t + 1 (metres
+    per frame), over the batch's frame pairs. An MLP decodes each frame independently, so errors that change
+    from frame to frame (jitter, the evaluation's jerk) cost nothing in the per-frame terms; this prices them."""
     a, b = batch["pairs"]
-    joints = fk_from_motion(skeleton, pred)
     velocity = joints[:, b] - joints[:, a]
     target = batch["joints"][:, b] - batch["joints"][:, a]
     both = batch["mask"][:, a] & batch["mask"][:, b]
