@@ -76,7 +76,7 @@ def test_component_budget_matches_real_file_sizes():
                                    separators=(",", ":"))) for f in (three, six))
     assert abs((large - small) / 3 - component_bytes(d, "float16", "diag")) < 0.01 * (large - small) / 3
     cfg = FitConfig(action_bytes=SHIPPED_ACTION_BYTES)
-    assert start_components(cfg, 3, 128) == 3 and start_components(cfg, 2, 128) == 4  # 220 kB: docs/artifacts.md
+    assert start_components(cfg, 3, 128) == 6 and start_components(cfg, 2, 128) == 9  # 410 kB: docs/artifacts.md
     assert start_components(cfg, 3, 16) == 15  # small codes: the paper's 15
     assert start_components(FitConfig(), 3, 128) == 15  # the library default has no budget
     assert 3 * start_components(cfg, 3, 128) * component_bytes(128, "float16") <= cfg.action_bytes

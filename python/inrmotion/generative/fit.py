@@ -22,7 +22,7 @@ from inrmotion.generative.gmm_json import DTYPES, gmm_file_dict, write_json_atom
 from inrmotion.generative.intervals import fit_intervals
 
 
-SHIPPED_ACTION_BYTES = 220_000  # `inrmotion fit`'s default: 3 components per interval, the default model ≤ 15 MB
+SHIPPED_ACTION_BYTES = 410_000  # `inrmotion fit`'s default: 6 full components per 3-interval action, the model ≤ 15 MB
 # `inrmotion fit`'s covariance type per decoder when --covariance is not given (measured: docs/artifacts.md,
 # "Size budget"). The MLP's wide posteriors decode well from many diagonal components; the Transformer's
 # tight ones need the correlations of full covariances.
