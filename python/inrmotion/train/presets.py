@@ -49,8 +49,8 @@ def _default_mlp() -> TrainConfig:
                             schedule="cosine", final_lr_fraction=0.05, decoder_batch=32, code_batch=None)
     cfg.loss = _cpu_loss()
     # Frames are decoded independently, so per-frame errors jitter: at 0 the reconstructions had 1.8× the
-    # real jerk, at 50 1.13× (docs/training.md, "Velocity loss")
-    cfg.loss.velocity = 50.0
+    # real jerk, at 100 1.07× (docs/training.md, "Velocity loss")
+    cfg.loss.velocity = 100.0
     cfg.threads = 2  # idle 2 cores: 0.86 s/epoch vs 1.31 s with 1 thread (docs/training.md)
     return cfg
 
