@@ -103,13 +103,12 @@ try {
     }
   }
   errors.push(...twoThreads.errors);
-  const page2 = twoThreads.page;
   const action = manifest.actions[0].name;
   results.sample_us = {};
   for (const d of manifest.decoders) {
-    await page2.evaluate(([id, a]) => window.inrMotion.benchSample(id, a, 60, 200), [d.id, action]);
+    await twoThreads.page.evaluate(([id, a]) => window.inrMotion.benchSample(id, a, 60, 200), [d.id, action]);
     const batches = [];
-    for (let i = 0; i < 7; i++) batches.push(await page2.evaluate(([id, a]) => window.inrMotion.benchSample(id, a, 60, 500), [d.id, action]));
+    for (let i = 0; i < 7; i++) batches.push(await twoThreads.page.evaluate(([id, a]) => window.inrMotion.benchSample(id, a, 60, 500), [d.id, action]));
     const gmmFile = JSON.parse(readFileSync(`public/models/${MODEL}/${d.gmm[action].file}`, 'utf8'));
     results.sample_us[d.id] = { median: median(batches) * 1000, action, length: 60, beta_dim: d.beta_dim, covariance: gmmFile.covariance ?? 'full' };
     log(`${d.id} GMM sample: median ${(median(batches) * 1000).toFixed(1)} µs`);

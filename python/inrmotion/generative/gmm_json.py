@@ -26,6 +26,7 @@ FORMAT_VERSION = 2
 READABLE_VERSIONS = (1, 2)  # 1: before the `covariance` field; always full
 DTYPES = {"float32": np.dtype("<f4"), "float16": np.dtype("<f2"), "float64": np.dtype("<f8")}
 COMPOSITIONS = ("concat", "add")
+FACTOR_KEY = {"full": "cholesky", "diag": "scale"}  # the component field that holds the factor, per covariance
 
 
 def encode_array(values: np.ndarray, dtype: str) -> str:
@@ -98,14 +99,13 @@ def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits:
         beta_dim = fit.means.shape[1]
         components = []
         for k in range(fit.components):
-            key, values = ("scale", np.diag(chol[k])) if covariance == "diag" else ("cholesky", tril_pack(chol[k]))
+            values = np.diag(chol[k]) if covariance == "diag" else tril_pack(chol[k])
             stored = values.astype(DTYPES[dtype]).astype(np.float64)
-            diagonal = stored if covariance == "diag" else np.diag(tril_unpack(stored, beta_dim))
-            if not np.all(diagonal > 0) or not np.all(np.isfinite(stored)):
+            if not np.all(np.diag(_unpack_factor(stored, covariance, beta_dim)) > 0) or not np.all(np.isfinite(stored)):
                 raise UserError(f"{where}: action '{action}', interval {i}, component {k}: the Cholesky factor "
                                 f"is not positive definite once rounded to {dtype}; store float32")
             components.append({"weight": float(fit.weights[k]), "mean": encode_array(fit.means[k], dtype),
-                               key: encode_array(values, dtype)})
+                               FACTOR_KEY[covariance]: encode_array(values, dtype)})
         intervals.append({"start": int(start), "end": int(end), "components": components,
                           "fit": {"components": fit.components, "attempts": fit.attempts,
                                   "population": fit.population, "collapsed": fit.collapsed}})
@@ -188,8 +188,10 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
             bad(f"{where}.components[*].weight", f"must be non-negative and sum to 1 (sum {weights.sum()!r})")
         means = np.stack([decode_array(c.get("mean", ""), dtype, d, f"{source}: {where}.components[{k}].mean")
                           for k, c in enumerate(comps)])
-        key = "scale" if covariance == "diag" else "cholesky"
-        chol = np.stack([_factor(c.get(key, ""), covariance, dtype, d, f"{source}: {where}.components[{k}].{key}")
+        key = FACTOR_KEY[covariance]
+        count = d if covariance == "diag" else d * (d + 1) // 2
+        chol = np.stack([_unpack_factor(decode_array(c.get(key, ""), dtype, count,
+                                                     f"{source}: {where}.components[{k}].{key}"), covariance, d)
                          for k, c in enumerate(comps)])
         for k in range(len(comps)):
             if not np.all(np.isfinite(chol[k])) or not np.all(np.diag(chol[k]) > 0) or not np.all(np.isfinite(means[k])):
@@ -207,8 +209,6 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
                    source=source)
 
 
-def _factor(text: str, covariance: str, dtype: str, d: int, where: str) -> np.ndarray:
-    """The [D, D] lower-triangular factor of one component: unpacked `cholesky`, or diag(`scale`)."""
-    if covariance == "diag":
-        return np.diag(decode_array(text, dtype, d, where))
-    return tril_unpack(decode_array(text, dtype, d * (d + 1) // 2, where), d)
+def _unpack_factor(values: np.ndarray, covariance: str, d: int) -> np.ndarray:
+    """The [D, D] lower-triangular factor from its stored values: the packed lower triangle, or diag(scale)."""
+    return np.diag(values) if covariance == "diag" else tril_unpack(values, d)

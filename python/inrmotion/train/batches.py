@@ -150,7 +150,8 @@ def temporal_batch(packed: PackedMotions, index: torch.Tensor, temporal: str, n:
         mask = torch.ones_like(frames, dtype=torch.bool)
     else:
         frames, mask = sample_consecutive_frames(lengths, n, generator)
-        pairs = torch.stack([torch.arange(frames.shape[1] - 1), torch.arange(1, frames.shape[1])])
+        if neighbours:
+            pairs = torch.stack([torch.arange(frames.shape[1] - 1), torch.arange(1, frames.shape[1])])
     rows = index[:, None]
     batch = {
         "index": index,
