@@ -51,6 +51,10 @@ def _default_mlp() -> TrainConfig:
     # Frames are decoded independently, so per-frame errors jitter: at 0 the reconstructions had 1.8× the
     # real jerk, at 100 1.07× (docs/training.md, "Velocity loss")
     cfg.loss.velocity = 100.0
+    # KL 1e-5 left the posteriors as islands (‖σ‖ 1.6 against 7.8 between neighbouring codes), and GMM samples
+    # between them decoded worse; 5e-4 widens them (3.7 vs 6.1): generated accuracy 0.961 → 0.970, jerk
+    # 1.41× → 1.19× (docs/training.md, "KL weight")
+    cfg.loss.kl = 5e-4
     cfg.threads = 2  # idle 2 cores: 0.86 s/epoch vs 1.31 s with 1 thread (docs/training.md)
     return cfg
 
