@@ -18,7 +18,7 @@ import numpy as np
 
 from inrmotion.errors import UserError
 from inrmotion.generative.gmm import COVARIANCES, GMMConfig, fit_gmm
-from inrmotion.generative.gmm_json import DTYPES, gmm_file_dict, write_json_atomic
+from inrmotion.generative.gmm_json import DTYPES, factor_size, gmm_file_dict, write_json_atomic
 from inrmotion.generative.intervals import fit_intervals
 
 
@@ -86,8 +86,7 @@ def decoder_id(run) -> str:
 def component_bytes(beta_dim: int, dtype: str, covariance: str = "full") -> int:
     """Bytes one component takes in the JSON: base64 of the mean and of the packed Cholesky factor (full) or
     the standard deviations (diag), plus the keys."""
-    factor = beta_dim if covariance == "diag" else beta_dim * (beta_dim + 1) // 2
-    return sum(4 * -(-n * DTYPES[dtype].itemsize // 3) for n in (beta_dim, factor)) + 60
+    return sum(4 * -(-n * DTYPES[dtype].itemsize // 3) for n in (beta_dim, factor_size(covariance, beta_dim))) + 60
 
 
 def start_components(cfg: FitConfig, intervals: int, beta_dim: int) -> int:

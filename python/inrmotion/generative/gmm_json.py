@@ -99,7 +99,7 @@ def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits:
         beta_dim = fit.means.shape[1]
         components = []
         for k in range(fit.components):
-            values = np.diag(chol[k]) if covariance == "diag" else tril_pack(chol[k])
+            values = _pack_factor(chol[k], covariance)
             stored = values.astype(DTYPES[dtype]).astype(np.float64)
             if not np.all(np.diag(_unpack_factor(stored, covariance, beta_dim)) > 0) or not np.all(np.isfinite(stored)):
                 raise UserError(f"{where}: action '{action}', interval {i}, component {k}: the Cholesky factor "
@@ -189,8 +189,7 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
         means = np.stack([decode_array(c.get("mean", ""), dtype, d, f"{source}: {where}.components[{k}].mean")
                           for k, c in enumerate(comps)])
         key = FACTOR_KEY[covariance]
-        count = d if covariance == "diag" else d * (d + 1) // 2
-        chol = np.stack([_unpack_factor(decode_array(c.get(key, ""), dtype, count,
+        chol = np.stack([_unpack_factor(decode_array(c.get(key, ""), dtype, factor_size(covariance, d),
                                                      f"{source}: {where}.components[{k}].{key}"), covariance, d)
                          for k, c in enumerate(comps)])
         for k in range(len(comps)):
@@ -207,6 +206,16 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
     return GMMFile(action=data["action"], decoder=data["decoder"], composition=data["composition"], beta_dim=d,
                    alpha_dim=da, alpha_mean=alpha, dtype=dtype, intervals=intervals, covariance=covariance,
                    source=source)
+
+
+def factor_size(covariance: str, d: int) -> int:
+    """Stored values of one component's factor: the packed lower triangle (full) or the D scales (diag)."""
+    return d if covariance == "diag" else d * (d + 1) // 2
+
+
+def _pack_factor(chol: np.ndarray, covariance: str) -> np.ndarray:
+    """The stored values of a [D, D] lower-triangular factor; the inverse of `_unpack_factor`."""
+    return np.diag(chol) if covariance == "diag" else tril_pack(chol)
 
 
 def _unpack_factor(values: np.ndarray, covariance: str, d: int) -> np.ndarray:
