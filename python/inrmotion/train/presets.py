@@ -65,7 +65,8 @@ def _default_transformer() -> TrainConfig:
     (cheap) crops train the model the browser runs on whole sequences (docs/training.md)."""
     cfg = _paper_transformer()
     cfg.preset = "default-transformer"
-    cfg.epochs, cfg.time_budget_s, cfg.checkpoint_every = 3000, 28 * 60.0, 25
+    # 56 min: in 28 min root-relative MPJPE stayed at 5.85 cm, over the 5 cm target (docs/training.md)
+    cfg.epochs, cfg.time_budget_s, cfg.checkpoint_every = 3000, 56 * 60.0, 25
     cfg.frames = 40
     cfg.model = ModelConfig(architecture="transformer", composition="add", beta_dim=128, alpha_dim=128,
                             logvar_init=-10.0, time_dim=128, d_model=128, layers=2, heads=4, feedforward=256,
