@@ -79,44 +79,53 @@ def test_decoder_and_fk_vectors_are_current(manifest):
             np.testing.assert_allclose(f[key], o[key], rtol=0, atol=1e-5, err_msg=f"{name}: {REGENERATE}")
 
 
+def _sample_by_hand(g: dict, case: dict) -> str:
+    """β and the code of one vector case recomputed from the raw GMM file dict with plain loops (decoding
+    base64 here, not via the library); returns the file's covariance type."""
+    dt = {"float16": "<f2", "float32": "<f4", "float64": "<f8"}[g["dtype"]]
+    iv = g["intervals"][case["interval"]]
+    assert iv["start"] <= case.get("clamped_length", case["length"]) <= iv["end"]
+    rng = Xoshiro128(case["seed"])
+    u = rng.uniform()
+    c, k = 0.0, len(iv["components"]) - 1
+    for i, comp in enumerate(iv["components"]):
+        c += comp["weight"]
+        if u < c:
+            k = i
+            break
+    assert (u, k) == (case["u"], case["component"])
+    D = g["beta_dim"]
+    covariance = g.get("covariance", "full")  # format 1 had full factors only
+    mean = np.frombuffer(base64.b64decode(iv["components"][k]["mean"]), dt).astype(float)
+    eps = rng.normals(D)
+    beta = []
+    if covariance == "diag":
+        scale = np.frombuffer(base64.b64decode(iv["components"][k]["scale"]), dt).astype(float)
+        beta = [mean[i] + scale[i] * eps[i] for i in range(D)]
+    else:
+        packed, p = np.frombuffer(base64.b64decode(iv["components"][k]["cholesky"]), dt).astype(float), 0
+        for i in range(D):
+            s = 0.0
+            for j in range(i + 1):
+                s += packed[p] * eps[j]
+                p += 1
+            beta.append(mean[i] + s)
+    assert beta == case["beta"]
+    alpha = g["alpha_mean"]
+    assert case["code"] == (beta + alpha if g["composition"] == "concat" else [b + a for b, a in zip(beta, alpha)])
+    return covariance
+
+
 def test_sampling_vectors_by_hand(manifest):
-    """β recomputed from the raw GMM file with plain loops (decoding base64 here, not via the library)."""
-    covariances = set()
+    """The shipped model's sampling cases and gmm_formats.json's small files, sampled by hand."""
+    shipped = set()
     for case in _committed("sampling.json")["cases"]:
         dec = next(d for d in manifest["decoders"] if d["id"] == case["decoder"])
-        g = json.loads((MODEL / dec["gmm"][case["action"]]["file"]).read_text())
-        dt = {"float16": "<f2", "float32": "<f4", "float64": "<f8"}[g["dtype"]]
-        iv = g["intervals"][case["interval"]]
-        assert iv["start"] <= case["clamped_length"] <= iv["end"]
-        rng = Xoshiro128(case["seed"])
-        u = rng.uniform()
-        c, k = 0.0, len(iv["components"]) - 1
-        for i, comp in enumerate(iv["components"]):
-            c += comp["weight"]
-            if u < c:
-                k = i
-                break
-        assert (u, k) == (case["u"], case["component"])
-        D = g["beta_dim"]
-        covariances.add(g["covariance"])
-        mean = np.frombuffer(base64.b64decode(iv["components"][k]["mean"]), dt).astype(float)
-        eps = rng.normals(D)
-        beta = []
-        if g["covariance"] == "diag":
-            scale = np.frombuffer(base64.b64decode(iv["components"][k]["scale"]), dt).astype(float)
-            beta = [mean[i] + scale[i] * eps[i] for i in range(D)]
-        else:
-            packed, p = np.frombuffer(base64.b64decode(iv["components"][k]["cholesky"]), dt).astype(float), 0
-            for i in range(D):
-                s = 0.0
-                for j in range(i + 1):
-                    s += packed[p] * eps[j]
-                    p += 1
-                beta.append(mean[i] + s)
-        assert beta == case["beta"]
-        alpha = g["alpha_mean"]
-        assert case["code"] == (beta + alpha if g["composition"] == "concat" else [b + a for b, a in zip(beta, alpha)])
-    assert covariances == {"full", "diag"}  # the shipped model has both forms: both are checked here
+        shipped.add(_sample_by_hand(json.loads((MODEL / dec["gmm"][case["action"]]["file"]).read_text()), case))
+    assert shipped == {"diag"}  # both decoders ship diagonal GMMs (docs/artifacts.md, "Size budget")
+    formats = _committed("gmm_formats.json")
+    small = {_sample_by_hand(formats["files"][case["file"]], case) for case in formats["cases"]}
+    assert small == {"full", "diag"}  # the full factor's loop is checked here
 
 
 def test_fk_vectors_by_hand():

@@ -141,13 +141,13 @@ def test_generate_without_fit_and_fit_bad_input(tmp_path, capsys):
     assert "not a run folder" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("architecture", ["mlp", "transformer"])
-def test_fit_without_covariance_uses_the_decoders_default(tmp_path, architecture):
-    path = make_run(tmp_path / architecture, architecture=architecture)
-    lines = []
-    cfg = replace(CFG, gmm=replace(CFG.gmm, covariance=None))
-    report = fit_run(path, cfg, actions=["walk"], log=lines.append)
-    expected = SHIPPED_COVARIANCE[architecture]
-    assert read_gmm_file(path / "gmm" / "walk.json").covariance == expected
-    assert report["config"]["gmm"]["covariance"] == expected  # the log records what was fitted
-    assert any(f"{expected} covariances (the default for the {architecture} decoder" in line for line in lines)
+@pytest.mark.parametrize("flags, expected", [([], SHIPPED_COVARIANCE), (["--covariance", "full"], "full")])
+def test_fit_cli_covariance(tmp_path, flags, expected):
+    """`inrmotion fit` fits the shipped covariance type unless --covariance says otherwise, for either decoder."""
+    for architecture in ("mlp", "transformer"):
+        path = make_run(tmp_path / architecture, architecture=architecture)
+        assert main(["fit", "--run", str(path), "--action", "walk", "--samples", "10", "--min-sequences", "10",
+                     "--max-components", "3", "--max-attempts", "2", *flags]) == 0
+        assert read_gmm_file(path / "gmm" / "walk.json").covariance == expected
+        fit_log = json.loads((path / "gmm" / "fit_log.json").read_text())
+        assert fit_log["config"]["gmm"]["covariance"] == expected  # the log records what was fitted

@@ -47,10 +47,9 @@ def register(sub) -> None:
                    help=f"components to start from (default {g.max_components})")
     p.add_argument("--max-attempts", type=int, default=g.max_attempts,
                    help=f"seeds per component count before reducing it (default {g.max_attempts})")
-    p.add_argument("--covariance", choices=COVARIANCES, default=None,
+    p.add_argument("--covariance", choices=COVARIANCES, default=SHIPPED_COVARIANCE,
                    help="component covariances: full (the paper's) or diag (2·beta_dim values per component, so "
-                        "many more components fit the size budget); default by decoder: " +
-                        ", ".join(f"{k} {v}" for k, v in SHIPPED_COVARIANCE.items()))
+                        f"many more components fit the size budget; default {SHIPPED_COVARIANCE})")
     p.add_argument("--dtype", default=d.dtype, help=f"stored dtype, float32 or float16 (default {d.dtype})")
     p.add_argument("--action-kb", type=float, default=SHIPPED_ACTION_BYTES / 1000,
                    help=f"size budget per gmm/<action>.json in kB; lowers the starting components "

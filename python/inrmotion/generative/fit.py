@@ -22,11 +22,11 @@ from inrmotion.generative.gmm_json import DTYPES, factor_size, gmm_file_dict, wr
 from inrmotion.generative.intervals import fit_intervals
 
 
-SHIPPED_ACTION_BYTES = 410_000  # `inrmotion fit`'s default: 6 full components per 3-interval action, the model ≤ 15 MB
-# `inrmotion fit`'s covariance type per decoder when --covariance is not given (measured: docs/artifacts.md,
-# "Size budget"). The MLP's wide posteriors decode well from many diagonal components; the Transformer's
-# tight ones need the correlations of full covariances.
-SHIPPED_COVARIANCE = {"mlp": "diag", "transformer": "full"}
+# `inrmotion fit`'s defaults (measured: docs/artifacts.md, "Size budget"). Both decoders' posteriors are wide
+# (KL 5e-4), and their codes decode best from up to 15 diagonal components per interval; the byte budget only
+# bites for --covariance full, where it allows 6 components per 3-interval action, the model ≤ 15 MB.
+SHIPPED_COVARIANCE = "diag"
+SHIPPED_ACTION_BYTES = 410_000
 
 
 @dataclass
@@ -60,7 +60,7 @@ class FitConfig:
             bad("--dtype", f"is {self.dtype!r}; use one of {sorted(DTYPES)}")
         if self.action_bytes is not None and self.action_bytes < 1:
             bad("--action-kb", f"is {self.action_bytes}; use a positive budget or 0 for none")
-        if self.gmm.covariance is not None and self.gmm.covariance not in COVARIANCES:
+        if self.gmm.covariance not in COVARIANCES:
             bad("--covariance", f"is {self.gmm.covariance!r}; use one of {list(COVARIANCES)}")
         if self.gmm.max_components < 1 or self.gmm.max_attempts < 1:
             bad("--max-components/--max-attempts", "must be at least 1")
@@ -132,10 +132,6 @@ def fit_run(run_path: Path, cfg: FitConfig, actions: list[str] | None = None, lo
 
     cfg.validate()
     run = load_run(run_path)
-    if cfg.gmm.covariance is None:
-        cfg = replace(cfg, gmm=replace(cfg.gmm, covariance=SHIPPED_COVARIANCE[decoder_id(run)]))
-        log(f"inrmotion fit: {cfg.gmm.covariance} covariances (the default for the {decoder_id(run)} decoder; "
-            "--covariance overrides)")
     ds = run.dataset
     names = list(ds.action_names)
     chosen = names if actions is None else actions

@@ -26,9 +26,9 @@ COVARIANCES = ("full", "diag")
 @dataclass(frozen=True)
 class GMMConfig:
     max_components: int = 15  # the paper's starting number of components
-    # "full" (the paper's) or "diag" (sklearn covariance_type); None only inside `inrmotion fit`: the
-    # decoder's default there (fit.SHIPPED_COVARIANCE)
-    covariance: str | None = "full"
+    # "full" (the paper's) or "diag" (sklearn covariance_type); `inrmotion fit` defaults to
+    # fit.SHIPPED_COVARIANCE
+    covariance: str = "full"
     max_attempts: int = 100  # seeds tried per number of components before reducing it
     collapse_ratio: float = 0.1  # of the average representation magnitude
     reg_covar: float = 1e-6  # sklearn's default diagonal regulariser

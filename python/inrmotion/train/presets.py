@@ -74,6 +74,11 @@ def _default_transformer() -> TrainConfig:
     cfg.optim = OptimConfig(decoder_lr=5e-4, sequence_lr=0.15, action_lr=1e-2, logvar_lr=0.1, clip_norm=2.0,
                             schedule="cosine", final_lr_fraction=0.05, decoder_batch=64, code_batch=None)
     cfg.loss = _cpu_loss()
+    # As the MLP's (above): KL 1e-5 left the posteriors 40× narrower than the gaps between codes (‖σ‖ 0.2);
+    # 5e-4 alone raised generated accuracy 0.963 → 0.969 but jerk 1.17× → 1.26×, and the velocity loss (free
+    # on C-N crops: the pairs are neighbouring columns) brought it to 0.78× (docs/training.md, "KL weight")
+    cfg.loss.kl = 5e-4
+    cfg.loss.velocity = 100.0
     cfg.threads = 2
     return cfg
 
