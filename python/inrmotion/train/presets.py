@@ -76,9 +76,10 @@ def _default_transformer() -> TrainConfig:
     cfg.loss = _cpu_loss()
     # As the MLP's (above): KL 1e-5 left the posteriors 40× narrower than the gaps between codes (‖σ‖ 0.2);
     # 5e-4 alone raised generated accuracy 0.963 → 0.969 but jerk 1.17× → 1.26×, and the velocity loss (free
-    # on C-N crops: the pairs are neighbouring columns) brought it to 0.78× (docs/training.md, "KL weight")
+    # on C-N crops: the pairs are neighbouring columns) brought it to 0.84× at 30 (0.78× at 100, smoother than
+    # real) (docs/training.md, "KL weight")
     cfg.loss.kl = 5e-4
-    cfg.loss.velocity = 100.0
+    cfg.loss.velocity = 30.0
     cfg.threads = 2
     return cfg
 
