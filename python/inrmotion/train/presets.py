@@ -34,8 +34,11 @@ def _paper_transformer() -> TrainConfig:
 
 def _cpu_loss() -> LossConfig:
     """The CPU defaults' loss (docs/training.md): root-relative joints ×30 so travelling roots don't dominate
-    the limbs; root ×10 because at ×1 the MLP kept a 10 cm forward drift after 1101 epochs."""
-    return LossConfig(rotation=1.0, joints=30.0, root=10.0, kl=1e-5, joint_frame="root_relative",
+    the limbs; root ×10 because at ×1 the MLP kept a 10 cm forward drift after 1101 epochs. KL 5e-4, not the
+    paper's 1e-5, which left the posteriors as islands (MLP ‖σ‖ 1.6 against 7.8 between neighbouring codes;
+    Transformer 0.2 against 8.3) and GMM samples between them decoded worse: generated accuracy 0.961 → 0.970
+    (MLP), 0.963 → 0.969 (Transformer) (docs/training.md, "KL weight")."""
+    return LossConfig(rotation=1.0, joints=30.0, root=10.0, kl=5e-4, joint_frame="root_relative",
                       space="standardised")
 
 
@@ -51,10 +54,6 @@ def _default_mlp() -> TrainConfig:
     # Frames are decoded independently, so per-frame errors jitter: at 0 the reconstructions had 1.8× the
     # real jerk, at 100 1.07× (docs/training.md, "Velocity loss")
     cfg.loss.velocity = 100.0
-    # KL 1e-5 left the posteriors as islands (‖σ‖ 1.6 against 7.8 between neighbouring codes), and GMM samples
-    # between them decoded worse; 5e-4 widens them (3.7 vs 6.1): generated accuracy 0.961 → 0.970, jerk
-    # 1.41× → 1.19× (docs/training.md, "KL weight")
-    cfg.loss.kl = 5e-4
     cfg.threads = 2  # idle 2 cores: 0.86 s/epoch vs 1.31 s with 1 thread (docs/training.md)
     return cfg
 
@@ -74,11 +73,8 @@ def _default_transformer() -> TrainConfig:
     cfg.optim = OptimConfig(decoder_lr=5e-4, sequence_lr=0.15, action_lr=1e-2, logvar_lr=0.1, clip_norm=2.0,
                             schedule="cosine", final_lr_fraction=0.05, decoder_batch=64, code_batch=None)
     cfg.loss = _cpu_loss()
-    # As the MLP's (above): KL 1e-5 left the posteriors 40× narrower than the gaps between codes (‖σ‖ 0.2);
-    # 5e-4 alone raised generated accuracy 0.963 → 0.969 but jerk 1.17× → 1.26×, and the velocity loss (free
-    # on C-N crops: the pairs are neighbouring columns) brought it to 0.84× at 30 (0.78× at 100, smoother than
-    # real) (docs/training.md, "KL weight")
-    cfg.loss.kl = 5e-4
+    # KL 5e-4 raised the generated jerk 1.17× → 1.26×; the velocity loss (free on C-N crops: the pairs are
+    # neighbouring columns) brought it to 0.84× at 30 (0.78× at 100, smoother than real) (docs/training.md)
     cfg.loss.velocity = 30.0
     cfg.threads = 2
     return cfg
