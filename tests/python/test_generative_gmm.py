@@ -132,11 +132,18 @@ def test_diagonal_fit_is_sklearns_and_round_trips_as_scales(tmp_path):
 
 def test_format_1_files_are_read_as_full_covariance():
     d = _valid_dict()
-    assert d["format_version"] == 2 and d["covariance"] == "full"
+    assert d["format_version"] == 3 and d["covariance"] == "full" and d["conditioning"] == "intervals"
     d["format_version"] = 1
-    del d["covariance"]
+    del d["covariance"], d["conditioning"]
     g = parse_gmm_dict(d)
     assert g.covariance == "full" and g.intervals[0]["cholesky"].shape == (2, 4, 4)
+
+
+def test_format_2_files_are_interval_files():
+    d = _valid_dict()
+    d["format_version"] = 2
+    del d["conditioning"]
+    assert parse_gmm_dict(d).conditioning == "intervals"
 
 
 @pytest.mark.parametrize("mutate,message", [

@@ -14,6 +14,11 @@ import torch
 from inrmotion.errors import UserError
 
 SKELETON_FORMAT_VERSION = 1
+# A foot point (toe or heel end site) counts as in ground contact while its height is at most this much
+# above the ground (y = 0). On the DeepMimic humanoid the toe/heel sites sit at the foot box's mid-height,
+# ~2.5 cm above the sole, so 5 cm means "touching, or nearly". Shared by the evaluation's foot-skating metric
+# and the training's foot-contact term, so the two judge contact alike.
+CONTACT_HEIGHT_M = 0.05
 
 
 @dataclass
@@ -76,6 +81,25 @@ class Skeleton:
             p = site["parent"]
             out.append(joints[..., p, :] + global_rotations[..., p, :, :] @ np.asarray(site["offset"]))
         return np.stack(out, axis=-2) if out else np.zeros((*joints.shape[:-2], 0, 3))
+
+    def foot_sites(self) -> tuple[list[int], list[int]]:
+        """(end-site indices, joint indices) that stand on the ground: toe/heel end sites if the skeleton has
+        them (DeepMimic), otherwise joints named *ankle* / *foot* (e.g. SMPL)."""
+        sites = [i for i, s in enumerate(self.end_sites) if any(k in s["name"] for k in ("toe", "heel"))]
+        if sites:
+            return sites, []
+        return [], [i for i, n in enumerate(self.joint_names) if "ankle" in n or "foot" in n]
+
+    def foot_points(self, joints: torch.Tensor, global_rotations: torch.Tensor) -> torch.Tensor | None:
+        """Foot points [..., F, 3] (torch, differentiable) from FK output, or None if the skeleton has none."""
+        site_idx, joint_idx = self.foot_sites()
+        if joint_idx:
+            return joints[..., joint_idx, :]
+        if not site_idx:
+            return None
+        parents = [self.end_sites[i]["parent"] for i in site_idx]
+        off = torch.as_tensor(np.array([self.end_sites[i]["offset"] for i in site_idx]), dtype=joints.dtype)
+        return joints[..., parents, :] + (global_rotations[..., parents, :, :] @ off[:, :, None]).squeeze(-1)
 
     def bone_lengths(self) -> np.ndarray:
         return np.linalg.norm(self.offsets, axis=-1)

@@ -8,12 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from inrmotion.data.skeleton import CONTACT_HEIGHT_M
 from inrmotion.errors import UserError
 
-# A foot point (toe or heel end site) counts as in ground contact while its height is at most this much
-# above the ground and it was also that low in the previous frame. On the DeepMimic humanoid the toe/heel
-# sites sit at the foot box's mid-height, ~2.5 cm above the sole, so 5 cm means "touching, or nearly".
-CONTACT_HEIGHT_M = 0.05
 PENETRATION_TOLERANCE_M = 0.01
 BUCKETS = ("short", "medium", "long")
 

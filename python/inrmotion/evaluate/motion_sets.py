@@ -23,36 +23,30 @@ class MotionSet:
     feet: list[np.ndarray] | None  # per motion [T, F, 3] foot points (skating); None if the skeleton has none
     labels: np.ndarray  # [N]
     lengths: np.ndarray  # [N]
-
-
-def foot_sites(skeleton) -> tuple[list[int], list[int]]:
-    """(end-site indices, joint indices) that stand on the ground: toe/heel end sites if the skeleton has
-    them (DeepMimic), otherwise joints named *ankle* / *foot* (e.g. SMPL)."""
-    sites = [i for i, s in enumerate(skeleton.end_sites) if any(k in s["name"] for k in ("toe", "heel"))]
-    if sites:
-        return sites, []
-    joints = [i for i, n in enumerate(skeleton.joint_names) if "ankle" in n or "foot" in n]
-    return [], joints
+    # per motion [T, 3, 3] the root joint's (global = local) rotation: orientation measures (progress.py)
+    root_rotations: list[np.ndarray] | None = None
 
 
 def _assemble(skeleton, joints: np.ndarray, rotations: np.ndarray, root: np.ndarray):
     """Points and feet of one motion from local rotations/root (float64 FK for the end sites)."""
     P, G = skeleton.fk(rotations.astype(np.float64), root.astype(np.float64), return_global=True)
     E = skeleton.end_site_positions(P, G)
-    site_idx, joint_idx = foot_sites(skeleton)
+    site_idx, joint_idx = skeleton.foot_sites()
     feet = E[:, site_idx] if site_idx else (P[:, joint_idx] if joint_idx else None)
     return np.concatenate([joints, E], axis=1), feet
 
 
 def real_motion_set(dataset) -> MotionSet:
-    joints, points, feet = [], [], []
+    joints, points, feet, root_rot = [], [], [], []
     for s in dataset.sequences:
+        root_rot.append(np.asarray(s.rotations[:, 0], np.float32))
         j = dataset.skeleton.fk(s.rotations.astype(np.float64), s.root.astype(np.float64))
         p, f = _assemble(dataset.skeleton, j, s.rotations, s.root)
         joints.append(j.astype(np.float32))
         points.append(p)
         feet.append(f)
-    return MotionSet(joints, points, None if feet[0] is None else feet, dataset.labels(), dataset.lengths())
+    return MotionSet(joints, points, None if feet[0] is None else feet, dataset.labels(), dataset.lengths(),
+                     root_rot)
 
 
 def load_run_gmms(run_path, action_names: list[str], labels: np.ndarray) -> dict[int, object]:
@@ -112,12 +106,23 @@ def reconstructed_motion_set(run, batch: int = 128) -> MotionSet:
     return decoded_motion_set(run, codes, labels, lengths, batch)
 
 
+def replay_motion_set(run, rng: np.random.Generator, batch: int = 128) -> MotionSet:
+    """The copying reference: every training sequence decoded from one draw of its own posterior,
+    β ~ N(μ_i, σ_i²), with its action's α μ, at its own length (no GMM)."""
+    labels, lengths = run.dataset.labels(), run.dataset.lengths()
+    mu, logvar = run.sequence_mu.double().numpy(), run.sequence_logvar.double().numpy()
+    beta = mu + np.exp(0.5 * logvar) * rng.standard_normal(mu.shape)
+    codes = run.compose(torch.as_tensor(beta, dtype=run.sequence_mu.dtype),
+                        run.action_mu[torch.as_tensor(labels)]).numpy()
+    return decoded_motion_set(run, codes, labels, lengths, batch)
+
+
 def decoded_motion_set(run, codes: np.ndarray, labels: np.ndarray, lengths: np.ndarray,
                        batch: int = 128) -> MotionSet:
     """Decode codes [N, C] at lengths [N]; motions of equal length share a batch."""
     skeleton = run.dataset.skeleton
     n = len(labels)
-    joints, points, feet = [None] * n, [None] * n, [None] * n
+    joints, points, feet, root_rot = [None] * n, [None] * n, [None] * n, [None] * n
     for L in np.unique(lengths):
         idx = np.flatnonzero(lengths == L)
         for s in range(0, idx.size, batch):
@@ -132,5 +137,7 @@ def decoded_motion_set(run, codes: np.ndarray, labels: np.ndarray, lengths: np.n
                     raise UserError(f"{run.path}: the decoder produced NaN/Inf joints for action "
                                     f"{int(labels[i])}, length {int(L)}; the checkpoint is broken — retrain")
                 joints[i] = J[k].astype(np.float32)
+                root_rot[i] = R[k][:, 0].astype(np.float32)
                 points[i], feet[i] = _assemble(skeleton, J[k].astype(np.float64), R[k], root[k])
-    return MotionSet(joints, points, None if feet[0] is None else feet, np.asarray(labels), np.asarray(lengths))
+    return MotionSet(joints, points, None if feet[0] is None else feet, np.asarray(labels), np.asarray(lengths),
+                     root_rot)

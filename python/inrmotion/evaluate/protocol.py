@@ -8,7 +8,11 @@ Per replication r:
   multimodality of gen, MMS of gen against B;
 - reconstructed row: the training sequences decoded from their code means (no GMM), windowed like the
   real data, against B: how much of the gap to the real row is the decoder's and how much the GMM's;
-- motion metrics of the generated motions (full length); the real and reconstructed ones are computed once.
+- replay row: the training sequences decoded from one draw of their own posteriors (β ~ N(μ_i, σ_i²),
+  no GMM): the copying reference, through every measure the generated row goes through;
+- motion metrics of the generated motions (full length); the real and reconstructed ones are computed once;
+- completeness per length (progress.py) and novelty / data copying (novelty.py) of every row; the GMM
+  components dominated by one training sequence, read from the run's gmm/fit_log.json.
 Every metric is reported as mean ± 1.96·std/√R.
 """
 
@@ -22,8 +26,10 @@ import numpy as np
 from inrmotion.errors import UserError
 from inrmotion.evaluate import metrics as M
 from inrmotion.evaluate import motion_metrics as MM
+from inrmotion.evaluate import novelty as NV
+from inrmotion.evaluate import progress as PG
 from inrmotion.evaluate.motion_sets import (MotionSet, generated_motion_set, real_motion_set,
-                                            reconstructed_motion_set)
+                                            reconstructed_motion_set, replay_motion_set)
 from inrmotion.evaluate.recognizer import Recognizer, windows
 
 FEATURE_METRICS = ("fid", "accuracy", "diversity", "multimodality", "mms")
@@ -90,9 +96,32 @@ def _summarise_buckets(rows: list[dict]) -> dict:
     return out
 
 
+class _WholeMotion:
+    """Completeness inputs shared by all rows: the real measures, buckets and time-normalised features."""
+
+    def __init__(self, real: MotionSet, recognizer: Recognizer):
+        self.recognizer = recognizer
+        self.labels, self.lengths = real.labels, real.lengths
+        self.buckets = PG.action_buckets(real.lengths, real.labels)
+        self.bidx = PG.bucket_index(real.lengths, real.labels, self.buckets)
+        self.measures = PG.set_measures(real)
+        self.features = PG.whole_motion_features(recognizer, real.joints)
+
+    def row(self, ms: MotionSet) -> tuple[dict, dict]:
+        """(measures, bucket FIDs) of a row index-aligned with the real sequences."""
+        feats = PG.whole_motion_features(self.recognizer, ms.joints)
+        return PG.set_measures(ms), PG.bucket_fids(feats, self.features, self.bidx, self.labels, self.bidx,
+                                                   self.labels)
+
+
+def _per_action_accuracy(logits, labels, names) -> dict:
+    return {names[a]: float((logits.argmax(1)[labels == a] == a).mean()) for a in np.unique(labels)}
+
+
 def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = None, log=print,
-             real_set: MotionSet | None = None) -> dict:
-    """The full protocol for one trained run with fitted GMMs. Returns the report dict (see report.py)."""
+             real_set: MotionSet | None = None, fit_log: dict | None = None) -> dict:
+    """The full protocol for one trained run with fitted GMMs. Returns the report dict (see report.py).
+    ``fit_log``: `inrmotion fit`'s log (default: read from RUN/gmm/fit_log.json when there is one)."""
     cfg = (cfg or EvalConfig()).validate()
     ds = run.dataset
     warnings_out = list(recognizer.check_dataset(ds, recognizer.meta.get("file", "recognizer"), run.path))
@@ -107,7 +136,17 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
     recon = reconstructed_motion_set(run, cfg.decode_batch)
     recon_rows, recon_buckets = [], []
     real_rows, gen_rows, real_buckets, gen_buckets, gen_motion, gen_per_action = [], [], [], [], [], []
-    flags_seen = {"real": set(), "generated": set()}
+    rep_rows, rep_buckets, rep_motion, rep_per_action = [], [], [], []
+    flags_seen = {"real": set(), "generated": set(), "replay": set()}
+    # Completeness and novelty: the real / reconstructed parts once, the sampled rows per replication.
+    whole = _WholeMotion(real, recognizer)
+    ref = NV.TrainingReference(real.joints, labels, recon.joints,
+                               sources=[s.source for s in ds.sequences] if len(ds.sequences) == n else None)
+    recon_measures, recon_fids = whole.row(recon)
+    recon_nov = NV.row_novelty(ref.nearest(recon.joints, labels), labels, ref, ds.action_names)
+    floor = recon_nov[0]["ratio"]
+    complete = {"generated": ([], []), "replay": ([], [])}
+    novel = {"generated": [], "replay": []}
     clamped = 0
     for r in range(cfg.replications):
         t_rep = time.perf_counter()
@@ -134,9 +173,24 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
         gen_rows.append(row)
         flags_seen["generated"].update(k for k, v in flags.items() if v)
         gen_buckets.append(MM.bucket_accuracy(lg.argmax(1) == labels, lengths, labels, ranges))
-        gen_per_action.append({ds.action_names[a]: float((lg.argmax(1)[labels == a] == a).mean())
-                               for a in np.unique(labels)})
+        gen_per_action.append(_per_action_accuracy(lg, labels, ds.action_names))
         gen_motion.append(motion_row(gen, ds.skeleton, ds.fps, cfg.contact_height))
+
+        rep = replay_motion_set(run, np.random.default_rng([cfg.seed, r, 8]), cfg.decode_batch)
+        fp, lp = recognizer.features(windows(rep.joints, np.random.default_rng([cfg.seed, r, 9]), frames))
+        rep_row, flags = _feature_row(fp, lp, labels, fb, np.random.default_rng([cfg.seed, r, 10]), cfg)
+        rep_rows.append(rep_row)
+        flags_seen["replay"].update(k for k, v in flags.items() if v)
+        rep_buckets.append(MM.bucket_accuracy(lp.argmax(1) == labels, lengths, labels, ranges))
+        rep_per_action.append(_per_action_accuracy(lp, labels, ds.action_names))
+        rep_motion.append(motion_row(rep, ds.skeleton, ds.fps, cfg.contact_height))
+
+        for key, ms in (("generated", gen), ("replay", rep)):
+            measures, fids = whole.row(ms)
+            complete[key][0].append(measures)
+            complete[key][1].append(fids)
+            novel[key].append(NV.row_novelty(ref.nearest(ms.joints, ms.labels), ms.labels, ref, ds.action_names,
+                                             floor_ratio=floor))
         log(f"replication {r + 1}/{cfg.replications}: generated FID {row['fid']:.3f}, accuracy "
             f"{row['accuracy']:.3f} (real FID {real_rows[-1]['fid']:.3f}); {time.perf_counter() - t_rep:.1f} s")
     if clamped:
@@ -147,6 +201,18 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
             warnings_out.append(f"{kind} row used documented small-set fallbacks: {sorted(flags)}")
     real_motion = motion_row(real, ds.skeleton, ds.fps, cfg.contact_height)
     recon_motion = motion_row(recon, ds.skeleton, ds.fps, cfg.contact_height)
+    names = list(ds.action_names)
+    completeness = {"real": PG.completeness(whole.measures, [whole.measures], labels, lengths, names),
+                    "reconstructed": PG.completeness(whole.measures, [recon_measures], labels, lengths, names,
+                                                     [recon_fids])}
+    completeness["real"]["reference"] = True  # the real medians against themselves: passes by construction
+    for key, (measures, fids) in complete.items():
+        completeness[key] = PG.completeness(whole.measures, measures, labels, lengths, names, fids)
+    novelty = {"real": NV.real_novelty(ref, names), "reconstructed": NV.summarise_rows([recon_nov])}
+    for key, rows in novel.items():
+        novelty[key] = NV.summarise_rows(rows)
+    if fit_log is None:
+        fit_log = NV.read_fit_log(getattr(run, "path", None))
     return {
         "format_version": 1,
         "run": str(run.path),
@@ -159,16 +225,24 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
                        ("file", "source", "architecture", "train_accuracy", "dataset_fingerprint", "num_frames",
                         "created")},
         "protocol": {**asdict(cfg), "window_frames": frames,
-                     "generation": "one motion per real sequence: its action and length; seed = seed + r*N + i"},
+                     "generation": "one motion per real sequence: its action and length; seed = seed + r*N + i",
+                     "replay": "one draw beta ~ N(mu_i, sigma_i^2) per real sequence per replication, rng [seed, r, 8]"},
         "rows": {"real": _summarise(real_rows), "reconstructed": _summarise(recon_rows),
-                 "generated": _summarise(gen_rows)},
+                 "generated": _summarise(gen_rows), "replay": _summarise(rep_rows)},
         "length_buckets": {"real": _summarise_buckets(real_buckets),
                            "reconstructed": _summarise_buckets(recon_buckets),
-                           "generated": _summarise_buckets(gen_buckets)},
-        "accuracy_per_action": {"generated": _summarise(gen_per_action)},
+                           "generated": _summarise_buckets(gen_buckets),
+                           "replay": _summarise_buckets(rep_buckets)},
+        "accuracy_per_action": {"generated": _summarise(gen_per_action), "replay": _summarise(rep_per_action)},
         "motion": {"real": {k: {"mean": v, "ci95": 0.0} for k, v in real_motion.items()},
                    "reconstructed": {k: {"mean": v, "ci95": 0.0} for k, v in recon_motion.items()},
-                   "generated": _summarise(gen_motion)},
+                   "generated": _summarise(gen_motion), "replay": _summarise(rep_motion)},
+        "completeness": completeness,
+        "completeness_rule": {"bucket_width": PG.BUCKET_WIDTH, "bucket_min_sequences": PG.BUCKET_MIN_SEQUENCES,
+                              "relative_tolerance": PG.RELATIVE_TOLERANCE, "near_zero_floor": PG.NEAR_ZERO_FLOOR,
+                              "features": f"recognizer features of the whole motion resampled to {frames} frames"},
+        "novelty": novelty,
+        "gmm_components": NV.gmm_domination(fit_log),
         "warnings": warnings_out,
         "seconds": round(time.perf_counter() - t0, 1),
     }

@@ -43,7 +43,8 @@ def prng_vectors() -> dict:
 
 
 def gmm_format_vectors() -> dict:
-    """Small GMM files of every stored form (full and diagonal covariance, format 2, and a format-1 full file)
+    """Small GMM files of every stored form (full and diagonal covariance, interval and length-conditional
+    format 3, a format-2 diagonal and a format-1 full file)
     with Python's samples of them, so the browser's decoding of each form is pinned whatever the shipped
     model uses."""
     import numpy as np
@@ -68,17 +69,33 @@ def gmm_format_vectors() -> dict:
                                                  ("diag", "diag", "float16", "add")):
         files[name] = gmm_file_dict("walk", "mlp", composition, rng.normal(size=dim),
                                     [(30, 70, fit(covariance)), (60, 120, fit(covariance))], dtype=dtype)
-    files["format_1_full"] = {k: v for k, v in files["full"].items() if k != "covariance"} | {"format_version": 1}
+    files["format_1_full"] = {k: v for k, v in files["full"].items() if k not in ("covariance", "conditioning")} \
+        | {"format_version": 1}
+    files["format_2_diag"] = {k: v for k, v in files["diag"].items() if k != "conditioning"} | {"format_version": 2}
+    # Length-conditional files (§4b): three components spread over the standardised length, one with weight 0
+    for name, covariance, dtype in (("length_full", "full", "float32"), ("length_diag", "diag", "float16")):
+        base = fit(covariance)
+        cov = np.concatenate([base.covariances, base.covariances[:1]])
+        conditional = GMMFit(weights=np.array([0.25, 0.75, 0.0]), means=rng.normal(size=(3, dim)) * 2,
+                             covariances=cov, components=3, attempts=1, collapsed=False, population=100,
+                             covariance=covariance, length_means=np.array([-1.2, 0.4, 0.0]),
+                             length_scales=np.array([0.5, 0.8, 1.0]),
+                             slopes=rng.normal(size=(3, dim)) if covariance == "full" else np.zeros((3, dim)))
+        files[name] = gmm_file_dict("getup", "transformer", "concat", rng.normal(size=dim),
+                                    [(30, 120, conditional)], dtype=dtype,
+                                    length_standardisation={"mean": 70.0, "scale": 25.0})
     cases = []
     for name, data in files.items():
-        for length, seed in ((30, 0), (65, 7), (120, 4294967295), (90, 12345)):
-            s = sample_code(data, length, seed)
+        for length, seed in ((30, 0), (65, 7), (120, 4294967295), (90, 12345), (20, 3), (44, 99)):
+            s = sample_code(data, length, seed, warn=False)
             cases.append({"file": name, "length": length, "seed": seed, "interval": s.interval,
-                          "component": s.component, "u": s.u, "beta": [float(v) for v in s.beta],
-                          "code": [float(v) for v in s.code]})
-    return {"format_version": 1,
-            "description": "docs/sampling.md §4 on small GMM files of each stored form (docs/artifacts.md): "
-                           "interval/component/u exactly, beta/code to ~1e-12.",
+                          "component": s.component, "u": s.u, "weights": [float(v) for v in s.weights],
+                          "beta": [float(v) for v in s.beta], "code": [float(v) for v in s.code]})
+    return {"format_version": 2,
+            "description": "docs/sampling.md §4 (interval files) and §4b (length-conditional files) on small GMM "
+                           "files of each stored form (docs/artifacts.md): interval/component/u exactly, "
+                           "the component weights used (conditional on the length for §4b), beta and code "
+                           "to ~1e-12. Lengths outside a file's range are clamped first (§4.1).",
             "files": files, "cases": cases}
 
 

@@ -11,9 +11,11 @@ def cmd_fit(args) -> int:
 
     cfg = FitConfig(samples_per_sequence=args.samples, d_min=args.d_min, min_sequences=args.min_sequences,
                     d_overlap=args.d_overlap, dtype=args.dtype, seed=args.seed,
+                    conditioning=args.conditioning, length_weight=args.length_weight,
                     action_bytes=int(args.action_kb * 1000) if args.action_kb > 0 else None,
                     gmm=GMMConfig(max_components=args.max_components, max_attempts=args.max_attempts,
-                                  covariance=args.covariance, threads=args.threads))
+                                  covariance=args.covariance, threads=args.threads,
+                                  max_share=args.max_share))
     fit_run(Path(args.run), cfg, actions=args.action)
     return 0
 
@@ -30,7 +32,8 @@ def cmd_generate(args) -> int:
 
 
 def register(sub) -> None:
-    from inrmotion.generative.fit import SHIPPED_ACTION_BYTES, SHIPPED_COVARIANCE, FitConfig
+    from inrmotion.generative.fit import SHIPPED_ACTION_BYTES, SHIPPED_CONDITIONING, SHIPPED_COVARIANCE, FitConfig
+    from inrmotion.generative.gmm_json import CONDITIONINGS
     from inrmotion.generative.gmm import COVARIANCES, GMMConfig
 
     d, g = FitConfig(), GMMConfig()
@@ -50,6 +53,14 @@ def register(sub) -> None:
     p.add_argument("--covariance", choices=COVARIANCES, default=SHIPPED_COVARIANCE,
                    help="component covariances: full (the paper's) or diag (2·beta_dim values per component, so "
                         f"many more components fit the size budget; default {SHIPPED_COVARIANCE})")
+    p.add_argument("--conditioning", choices=CONDITIONINGS, default=SHIPPED_CONDITIONING,
+                   help="intervals: Algorithm 1 (one GMM per length interval); length: one GMM over (beta, length) "
+                        f"per action, sampled conditionally on the length (docs/sampling.md; default {SHIPPED_CONDITIONING})")
+    p.add_argument("--length-weight", type=float, default=d.length_weight,
+                   help=f"--conditioning length: weight of the standardised length against beta (default {d.length_weight})")
+    p.add_argument("--max-share", type=float, default=g.max_share,
+                   help="collapse test: largest share of a component's responsibility one training sequence may "
+                        f"carry (default {g.max_share})")
     p.add_argument("--dtype", default=d.dtype, help=f"stored dtype, float32 or float16 (default {d.dtype})")
     p.add_argument("--action-kb", type=float, default=SHIPPED_ACTION_BYTES / 1000,
                    help=f"size budget per gmm/<action>.json in kB; lowers the starting components "

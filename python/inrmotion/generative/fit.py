@@ -4,6 +4,9 @@ Representations (paper Sec. 3.3): K posterior samples β ~ N(μ_i, σ_i²) of ev
 carrying that sequence's length. Populations count representations, so p_min = K × min_sequences: the K
 draws of one sequence are not independent data, and asking for min_sequences distinct sequences keeps every
 GMM fitted to a population of motions rather than to a few posteriors (docs/artifacts.md, "Fitting").
+
+`conditioning="length"` fits, instead of intervals, one GMM per action over (β, standardised length) from all
+its representations, sampled conditionally on the requested length (docs/sampling.md §4b).
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from inrmotion.errors import UserError
-from inrmotion.generative.gmm import COVARIANCES, GMMConfig, fit_gmm
+from inrmotion.generative.gmm import COVARIANCES, GMMConfig, fit_gmm, fit_length_gmm
+from inrmotion.generative.gmm_json import CONDITIONINGS
 from inrmotion.generative.gmm_json import DTYPES, factor_size, gmm_file_dict, write_json_atomic
 from inrmotion.generative.intervals import fit_intervals
 
@@ -27,6 +31,7 @@ from inrmotion.generative.intervals import fit_intervals
 # bites for --covariance full, where it allows 6 components per 3-interval action, the model ≤ 15 MB.
 SHIPPED_COVARIANCE = "diag"
 SHIPPED_ACTION_BYTES = 410_000
+SHIPPED_CONDITIONING = "intervals"
 
 
 @dataclass
@@ -41,6 +46,11 @@ class FitConfig:
     # gmm.max_components whatever the size; `inrmotion fit` passes SHIPPED_ACTION_BYTES.
     action_bytes: int | None = None
     seed: int = 0
+    # "intervals": Algorithm 1; "length": one (β, length) GMM per action, sampled conditionally (§4b)
+    conditioning: str = "intervals"
+    # "length": ℓ = (L − mean L) / (std L / length_weight); > 1 makes the length weigh more in the mixture's
+    # clustering against the D coordinates of β
+    length_weight: float = 1.0
     gmm: GMMConfig = field(default_factory=GMMConfig)
 
     @property
@@ -62,6 +72,12 @@ class FitConfig:
             bad("--action-kb", f"is {self.action_bytes}; use a positive budget or 0 for none")
         if self.gmm.covariance not in COVARIANCES:
             bad("--covariance", f"is {self.gmm.covariance!r}; use one of {list(COVARIANCES)}")
+        if self.conditioning not in CONDITIONINGS:
+            bad("--conditioning", f"is {self.conditioning!r}; use one of {list(CONDITIONINGS)}")
+        if not self.length_weight > 0:
+            bad("--length-weight", f"is {self.length_weight}; use a positive number")
+        if not 0 < self.gmm.max_share <= 1:
+            bad("--max-share", f"is {self.gmm.max_share}; use a share in (0, 1]")
         if self.gmm.max_components < 1 or self.gmm.max_attempts < 1:
             bad("--max-components/--max-attempts", "must be at least 1")
         return self
@@ -97,6 +113,44 @@ def start_components(cfg: FitConfig, intervals: int, beta_dim: int) -> int:
     return int(max(1, min(cfg.gmm.max_components, fit)))
 
 
+def _fit_info(start: int, end: int, sequences: int, m: int, fit, seconds: float) -> dict:
+    return {"start": start, "end": end, "sequences": sequences, "population": fit.population,
+            "start_components": m, "components": fit.components, "attempts": fit.attempts,
+            "collapsed": fit.collapsed, "mean_collapsed_components": fit.mean_collapsed,
+            "dominated_components": fit.dominated, "top_share": fit.top_share, "seconds": round(seconds, 2)}
+
+
+def _log_fit(log, start: int, end: int, sequences: int, fit, seconds: float) -> None:
+    log(f"  [{start:4d}, {end:4d}] {sequences:3d} sequences ({fit.population} representations): "
+        f"{fit.components} components after {fit.attempts} attempt(s), top sequence share {fit.top_share:.2f}"
+        f"{' (COLLAPSED, kept)' if fit.collapsed else ''}, {seconds:.1f} s")
+
+
+def length_standardisation(lengths: np.ndarray, weight: float) -> dict:
+    """ℓ = (L − mean) / scale with scale = std / weight (1 where all lengths are equal)."""
+    std = float(np.std(lengths))
+    return {"mean": float(np.mean(lengths)), "scale": (std if std > 0 else 1.0) / weight}
+
+
+def fit_action_length(reps: np.ndarray, lengths: np.ndarray, cfg: FitConfig, seed: int, log=print):
+    """One (β, length) GMM for one action. Each representation carries its sequence's length plus a uniform
+    jitter of ±0.5 frame (a length L stands for [L − 0.5, L + 0.5)), so a component on few lengths keeps a
+    usable length spread. Returns ([(start, end, GMMFit, info)], standardisation)."""
+    n, k, d = reps.shape
+    st = length_standardisation(lengths, cfg.length_weight)
+    rng = np.random.default_rng(seed)
+    jittered = np.repeat(lengths.astype(np.float64), k) + rng.uniform(-0.5, 0.5, n * k)
+    ell = (jittered - st["mean"]) / st["scale"]
+    m = start_components(cfg, 1, d)
+    gmm_cfg = replace(cfg.gmm, max_components=m)
+    start = time.perf_counter()
+    fit = fit_length_gmm(reps.reshape(-1, d), ell, gmm_cfg, seed=seed, sequences=np.repeat(np.arange(n), k))
+    seconds = time.perf_counter() - start
+    lo, hi = int(lengths.min()), int(lengths.max())
+    _log_fit(log, lo, hi, n, fit, seconds)
+    return [(lo, hi, fit, _fit_info(lo, hi, n, m, fit, seconds))], st
+
+
 def fit_action(reps: np.ndarray, lengths: np.ndarray, cfg: FitConfig, seed: int, log=print) -> list[tuple]:
     """Intervals + GMMs for one action. reps [N, K, D], lengths [N]. Returns [(start, end, GMMFit, info)]."""
     k = reps.shape[1]
@@ -113,16 +167,10 @@ def fit_action(reps: np.ndarray, lengths: np.ndarray, cfg: FitConfig, seed: int,
         inside = (lengths >= iv.start) & (lengths <= iv.end)
         x = reps[inside].reshape(-1, reps.shape[2])
         start = time.perf_counter()
-        fit = fit_gmm(x, gmm_cfg, seed=seed + 1000 * i)
+        fit = fit_gmm(x, gmm_cfg, seed=seed + 1000 * i, sequences=np.repeat(np.flatnonzero(inside), k))
         seconds = time.perf_counter() - start
-        info = {"start": iv.start, "end": iv.end, "sequences": int(inside.sum()), "population": fit.population,
-                "start_components": m,
-                "components": fit.components, "attempts": fit.attempts, "collapsed": fit.collapsed,
-                "seconds": round(seconds, 2)}
-        log(f"  [{iv.start:4d}, {iv.end:4d}] {int(inside.sum()):3d} sequences ({fit.population} representations): "
-            f"{fit.components} components after {fit.attempts} attempt(s){' (COLLAPSED, kept)' if fit.collapsed else ''}"
-            f", {seconds:.1f} s")
-        out.append((iv.start, iv.end, fit, info))
+        _log_fit(log, iv.start, iv.end, int(inside.sum()), fit, seconds)
+        out.append((iv.start, iv.end, fit, _fit_info(iv.start, iv.end, int(inside.sum()), m, fit, seconds)))
     return out
 
 
@@ -145,8 +193,10 @@ def fit_run(run_path: Path, cfg: FitConfig, actions: list[str] | None = None, lo
     out_dir = Path(run_path) / "gmm"
     out_dir.mkdir(parents=True, exist_ok=True)
     sigma = np.exp(0.5 * logvar)
+    shape = (f"one (beta, length) GMM per action, length weight {cfg.length_weight}" if cfg.conditioning == "length"
+             else f"d_min {cfg.d_min}, p_min {cfg.p_min} ({cfg.min_sequences} sequences), d_overlap {cfg.d_overlap}")
     log(f"inrmotion fit: {run_path} ({decoder_id(run)}, beta_dim {run.beta_dim}); K = {cfg.samples_per_sequence}, "
-        f"d_min {cfg.d_min}, p_min {cfg.p_min} ({cfg.min_sequences} sequences), d_overlap {cfg.d_overlap}; "
+        f"{shape}, {cfg.gmm.covariance} covariance, max share {cfg.gmm.max_share}; "
         f"posterior sigma median {np.median(sigma):.3g}, |mu| mean {np.linalg.norm(mu, axis=1).mean():.3g}")
     report = {"run": str(run_path), "epoch": run.epoch, "config": asdict(cfg), "actions": {}}
     start_all = time.perf_counter()
@@ -158,10 +208,15 @@ def fit_run(run_path: Path, cfg: FitConfig, actions: list[str] | None = None, lo
             log(f"{name}: no training sequences, skipped")
             continue
         log(f"{name}: {int(mask.sum())} sequences, lengths {lengths[mask].min()}..{lengths[mask].max()}")
-        fits = fit_action(reps[mask], lengths[mask], cfg, seed=cfg.seed + 100_000 * a, log=log)
+        seed = cfg.seed + 100_000 * a
+        if cfg.conditioning == "length":
+            fits, st = fit_action_length(reps[mask], lengths[mask], cfg, seed=seed, log=log)
+        else:
+            fits, st = fit_action(reps[mask], lengths[mask], cfg, seed=seed, log=log), None
         path = out_dir / action_file_name(name)
         data = gmm_file_dict(name, decoder_id(run), run.composition, run.action_mu[a].double().numpy(),
-                             [(s, e, f) for s, e, f, _ in fits], dtype=cfg.dtype, where=str(path))
+                             [(s, e, f) for s, e, f, _ in fits], dtype=cfg.dtype, where=str(path),
+                             length_standardisation=st)
         size = write_json_atomic(path, data)
         report["actions"][name] = {"file": path.name, "bytes": size, "intervals": [info for *_, info in fits]}
     report["seconds"] = round(time.perf_counter() - start_all, 1)

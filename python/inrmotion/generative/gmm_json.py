@@ -4,7 +4,9 @@ Full covariances are stored as their lower-triangular Cholesky factors, row by r
 ones as their standard deviations (`scale`, the diagonal of the same factor). Every factor is validated
 positive definite before writing and again after rounding to the stored dtype (a triangular factor with a
 positive diagonal always gives a positive-definite covariance L·Lᵀ), so the browser never sees a bad one.
-Format 1 files (full covariances, no `covariance` field) are still read.
+Format 3 adds `conditioning`: "intervals" (Algorithm 1) or "length" (one GMM over (β, length), sampled
+conditionally on the requested length: docs/sampling.md §4b); formats 1 and 2 are interval files and are
+still read (format 1: full covariances, no `covariance` field).
 """
 
 from __future__ import annotations
@@ -22,8 +24,9 @@ import numpy as np
 from inrmotion.errors import UserError
 from inrmotion.generative.gmm import COVARIANCES, GMMFit, cholesky_factors
 
-FORMAT_VERSION = 2
-READABLE_VERSIONS = (1, 2)  # 1: before the `covariance` field; always full
+FORMAT_VERSION = 3
+READABLE_VERSIONS = (1, 2, 3)  # 1: before the `covariance` field; always full. 3: `conditioning`
+CONDITIONINGS = ("intervals", "length")
 DTYPES = {"float32": np.dtype("<f4"), "float16": np.dtype("<f2"), "float64": np.dtype("<f8")}
 COMPOSITIONS = ("concat", "add")
 FACTOR_KEY = {"full": "cholesky", "diag": "scale"}  # the component field that holds the factor, per covariance
@@ -71,6 +74,10 @@ class GMMFile:
     intervals: list[dict]
     covariance: str = "full"
     source: str = "<memory>"
+    conditioning: str = "intervals"
+    # "length" files: ℓ = (L − mean) / scale; each interval dict then also holds length_means [M],
+    # length_scales [M] and slopes [M, D]
+    length_standardisation: dict | None = None
 
     @property
     def spans(self) -> list[tuple[int, int]]:
@@ -78,9 +85,10 @@ class GMMFile:
 
 
 def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits: list[tuple[int, int, GMMFit]],
-                  dtype: str = "float32", where: str = "gmm") -> dict:
-    """The JSON-ready dict for one action. fits: (start, end, GMMFit) per interval. Raises UserError if a
-    covariance is not positive definite (before or after rounding to dtype)."""
+                  dtype: str = "float32", where: str = "gmm", length_standardisation: dict | None = None) -> dict:
+    """The JSON-ready dict for one action. fits: (start, end, GMMFit) per interval; a length-conditional file
+    (``length_standardisation`` {"mean", "scale"} given) has exactly one, spanning the trained lengths, fitted
+    by fit_length_gmm. Raises UserError if a covariance is not positive definite (before or after rounding)."""
     if dtype not in DTYPES:
         raise UserError(f"{where}: dtype {dtype!r} is not supported; use one of {sorted(DTYPES)}")
     alpha_mean = np.asarray(alpha_mean, dtype=np.float64).reshape(-1)
@@ -88,6 +96,9 @@ def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits:
     if len(kinds) != 1:
         raise UserError(f"{where}: action '{action}' mixes covariance types {sorted(kinds)}; fit all its intervals alike")
     covariance = kinds.pop()
+    conditioning = "intervals" if length_standardisation is None else "length"
+    if conditioning == "length" and (len(fits) != 1 or fits[0][2].length_means is None):
+        raise UserError(f"{where}: a length-conditional file holds one (β, length) GMM; got {len(fits)} interval fits")
     intervals = []
     beta_dim = None
     for i, (start, end, fit) in enumerate(fits):
@@ -104,15 +115,25 @@ def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits:
             if not np.all(np.diag(_unpack_factor(stored, covariance, beta_dim)) > 0) or not np.all(np.isfinite(stored)):
                 raise UserError(f"{where}: action '{action}', interval {i}, component {k}: the Cholesky factor "
                                 f"is not positive definite once rounded to {dtype}; store float32")
-            components.append({"weight": float(fit.weights[k]), "mean": encode_array(fit.means[k], dtype),
-                               FACTOR_KEY[covariance]: encode_array(values, dtype)})
+            component = {"weight": float(fit.weights[k]), "mean": encode_array(fit.means[k], dtype),
+                         FACTOR_KEY[covariance]: encode_array(values, dtype)}
+            if conditioning == "length":
+                component["length_mean"] = float(fit.length_means[k])
+                component["length_scale"] = float(fit.length_scales[k])
+                if covariance == "full":
+                    component["slope"] = encode_array(fit.slopes[k], dtype)
+            components.append(component)
         intervals.append({"start": int(start), "end": int(end), "components": components,
                           "fit": {"components": fit.components, "attempts": fit.attempts,
                                   "population": fit.population, "collapsed": fit.collapsed}})
-    return {"format_version": FORMAT_VERSION, "action": action, "decoder": decoder, "composition": composition,
-            "beta_dim": int(beta_dim), "alpha_dim": int(alpha_mean.size),
-            "alpha_mean": [float(v) for v in alpha_mean], "dtype": dtype, "covariance": covariance,
-            "intervals": intervals}
+    out = {"format_version": FORMAT_VERSION, "action": action, "decoder": decoder, "composition": composition,
+           "beta_dim": int(beta_dim), "alpha_dim": int(alpha_mean.size),
+           "alpha_mean": [float(v) for v in alpha_mean], "dtype": dtype, "covariance": covariance,
+           "conditioning": conditioning, "intervals": intervals}
+    if conditioning == "length":
+        out["length_standardisation"] = {"mean": float(length_standardisation["mean"]),
+                                         "scale": float(length_standardisation["scale"])}
+    return out
 
 
 def write_json_atomic(path: Path, data: dict) -> int:
@@ -157,6 +178,19 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
         bad("format_version", f"is {data['format_version']!r}, this reader knows {list(READABLE_VERSIONS)}")
     if data["format_version"] >= 2 and "covariance" not in data:
         bad("covariance", "is missing")
+    if data["format_version"] >= 3 and "conditioning" not in data:
+        bad("conditioning", "is missing")
+    conditioning = data.get("conditioning", "intervals")
+    if conditioning not in CONDITIONINGS:
+        bad("conditioning", f"is {conditioning!r}, expected one of {list(CONDITIONINGS)}")
+    standardisation = None
+    if conditioning == "length":
+        standardisation = data.get("length_standardisation")
+        if not (isinstance(standardisation, dict) and _finite_number(standardisation.get("mean"))
+                and _finite_number(standardisation.get("scale")) and standardisation["scale"] > 0):
+            bad("length_standardisation", "must be {mean, scale} with finite numbers and scale > 0")
+        if not isinstance(data["intervals"], list) or len(data["intervals"]) != 1:
+            bad("intervals", "must hold exactly one entry (the trained length range) in a length-conditional file")
     covariance = data.get("covariance", "full")
     if covariance not in COVARIANCES:
         bad("covariance", f"is {covariance!r}, expected one of {list(COVARIANCES)}")
@@ -196,8 +230,11 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
             if not np.all(np.isfinite(chol[k])) or not np.all(np.diag(chol[k]) > 0) or not np.all(np.isfinite(means[k])):
                 bad(f"{where}.components[{k}].{key}", "is not a positive-definite Cholesky factor "
                     "(non-positive diagonal or non-finite values)")
-        intervals.append({"start": iv["start"], "end": iv["end"], "weights": weights, "means": means,
-                          "cholesky": chol, "fit": iv.get("fit", {})})
+        entry = {"start": iv["start"], "end": iv["end"], "weights": weights, "means": means,
+                 "cholesky": chol, "fit": iv.get("fit", {})}
+        if conditioning == "length":
+            entry.update(_length_fields(comps, covariance, dtype, d, f"{source}: {where}", bad))
+        intervals.append(entry)
     covered = None
     for start, end in sorted((iv["start"], iv["end"]) for iv in intervals):
         if covered is not None and start > covered + 1:
@@ -205,7 +242,30 @@ def parse_gmm_dict(data: dict, source: str = "<memory>") -> GMMFile:
         covered = end if covered is None else max(covered, end)
     return GMMFile(action=data["action"], decoder=data["decoder"], composition=data["composition"], beta_dim=d,
                    alpha_dim=da, alpha_mean=alpha, dtype=dtype, intervals=intervals, covariance=covariance,
-                   source=source)
+                   source=source, conditioning=conditioning, length_standardisation=standardisation)
+
+
+def _finite_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _length_fields(comps: list, covariance: str, dtype: str, d: int, where: str, bad) -> dict:
+    """length_means [M], length_scales [M], slopes [M, D] of a length-conditional interval's components."""
+    means, scales, slopes = [], [], []
+    for k, c in enumerate(comps):
+        mean, scale = c.get("length_mean"), c.get("length_scale")
+        if not (_finite_number(mean) and _finite_number(scale) and scale > 0):
+            bad(f"intervals[0].components[{k}].length_mean/length_scale", "must be finite numbers with scale > 0")
+        means.append(float(mean))
+        scales.append(float(scale))
+        if covariance == "full":
+            slope = decode_array(c.get("slope", ""), dtype, d, f"{where}.components[{k}].slope")
+            if not np.all(np.isfinite(slope)):
+                bad(f"intervals[0].components[{k}].slope", "holds non-finite values")
+            slopes.append(slope)
+        else:
+            slopes.append(np.zeros(d))
+    return {"length_means": np.array(means), "length_scales": np.array(scales), "slopes": np.stack(slopes)}
 
 
 def factor_size(covariance: str, d: int) -> int:

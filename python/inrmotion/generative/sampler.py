@@ -5,6 +5,7 @@ The browser's sampler implements the same page; tests/vectors/sampling.json pins
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -26,6 +27,7 @@ class CodeSample:
     interval: int
     component: int
     u: float  # the uniform that chose the component
+    weights: np.ndarray  # [M] the component weights u was compared with (conditional on L for "length" files)
     epsilon: np.ndarray  # [beta_dim] standard normals
     beta: np.ndarray  # [beta_dim] binary64
     code: np.ndarray  # [code_dim] binary64 (cast to float32 for the decoder)
@@ -58,6 +60,27 @@ def compose(beta: np.ndarray, alpha: np.ndarray, composition: str) -> np.ndarray
     raise ValueError(f"unknown composition {composition!r}")
 
 
+def standardised_length(gmm: GMMFile, length: int) -> float:
+    """ℓ = (L − mean) / scale (docs/sampling.md §4b step 1), binary64."""
+    st = gmm.length_standardisation
+    return (float(length) - st["mean"]) / st["scale"]
+
+
+def conditional_weights(iv: dict, ell: float) -> np.ndarray:
+    """§4b step 2: w_k · N(ℓ; μ_ℓk, σ_ℓk²) normalised, in log space with the maximum subtracted, in file
+    order. A zero weight stays zero."""
+    logs = []
+    for w, m, s in zip(iv["weights"], iv["length_means"], iv["length_scales"]):
+        z = (ell - float(m)) / float(s)
+        logs.append(math.log(w) - math.log(float(s)) - 0.5 * (z * z) if w > 0 else -math.inf)
+    top = max(logs)
+    r = [math.exp(g - top) if g > -math.inf else 0.0 for g in logs]
+    total = 0.0
+    for v in r:
+        total += v
+    return np.array([v / total for v in r])
+
+
 def sample_code(gmm, length: int, seed: int, warn: bool = True) -> CodeSample:
     """Draw one motion code. gmm: a GMMFile or the GMM file's JSON dict. A length outside the trained range
     is clamped into it with a LengthClampedWarning (docs/sampling.md §4.1)."""
@@ -73,16 +96,30 @@ def sample_code(gmm, length: int, seed: int, warn: bool = True) -> CodeSample:
     iv = gmm.intervals[index]
     rng = Xoshiro128(seed)
     u = rng.uniform()
-    k = choose_component(iv["weights"], u)
-    eps = rng.normals(gmm.beta_dim)
-    beta = triangular_transform(iv["means"][k], iv["cholesky"][k], eps)
+    if gmm.conditioning == "length":
+        ell = standardised_length(gmm, clamped)
+        weights = conditional_weights(iv, ell)
+        k = choose_component(weights, u)
+        eps = rng.normals(gmm.beta_dim)
+        beta = triangular_transform(conditional_mean(iv, k, ell), iv["cholesky"][k], eps)
+    else:
+        weights = iv["weights"]
+        k = choose_component(weights, u)
+        eps = rng.normals(gmm.beta_dim)
+        beta = triangular_transform(iv["means"][k], iv["cholesky"][k], eps)
     code = compose(beta, gmm.alpha_mean, gmm.composition)
-    return CodeSample(requested_length=length, length=clamped, interval=index, component=k, u=u, epsilon=eps,
-                      beta=beta, code=code)
+    return CodeSample(requested_length=length, length=clamped, interval=index, component=k, u=u,
+                      weights=np.asarray(weights, np.float64), epsilon=eps, beta=beta, code=code)
+
+
+def conditional_mean(iv: dict, k: int, ell: float) -> np.ndarray:
+    """§4b step 4: μ_βk + b_k · (ℓ − μ_ℓk), one multiply and one add per element (binary64)."""
+    d = ell - float(iv["length_means"][k])
+    return iv["means"][k] + iv["slopes"][k] * d
 
 
 def sample_betas(gmm: GMMFile, interval: int, count: int, seed: int) -> np.ndarray:
-    """count draws of β from one interval's GMM, seeds seed, seed + 1, … (the browser's "new sample")."""
+    """count draws of β from one interval file's GMM, seeds seed, seed + 1, … (the browser's "new sample")."""
     iv = gmm.intervals[interval]
     out = np.empty((count, gmm.beta_dim))
     for n in range(count):

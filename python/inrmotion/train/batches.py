@@ -23,6 +23,7 @@ class PackedMotions:
     joints: torch.Tensor  # [N, Lmax, J, 3] global joint positions of the target (FK)
     lengths: torch.Tensor  # [N] int64
     labels: torch.Tensor  # [N] int64 action index
+    feet: torch.Tensor | None = None  # [N, Lmax, F, 3] global foot points of the target (contact term)
 
     @property
     def count(self) -> int:
@@ -42,8 +43,12 @@ class PackedMotions:
         motion_t = torch.from_numpy(motion)
         real = torch.arange(lmax)[None, :] < torch.from_numpy(lengths)[:, None]
         # Padding (all-zero 6D) would give NaN through Gram-Schmidt: keep it exactly zero instead.
-        joints = torch.where(real[..., None, None], fk_from_motion(dataset.skeleton, motion_t), 0.0)
-        return cls(motion_t, joints, torch.from_numpy(lengths), torch.as_tensor(dataset.labels()))
+        joints, glob = fk_from_motion(dataset.skeleton, motion_t, return_global=True)
+        joints = torch.where(real[..., None, None], joints, 0.0)
+        feet = dataset.skeleton.foot_points(joints, glob)
+        if feet is not None:
+            feet = torch.where(real[..., None, None], feet, 0.0)
+        return cls(motion_t, joints, torch.from_numpy(lengths), torch.as_tensor(dataset.labels()), feet)
 
     def frame_mask(self) -> torch.Tensor:
         return torch.arange(self.motion.shape[1]) < self.lengths[:, None]
@@ -88,14 +93,15 @@ def _weighted_line(t: torch.Tensor, y: torch.Tensor, w: torch.Tensor) -> tuple[f
     return float(ym - b1 * tm), b1
 
 
-def fk_from_motion(skeleton, motion: torch.Tensor, with_root: bool = True) -> torch.Tensor:
-    """[..., 3 + 6J] -> global joint positions [..., J, 3] (root-relative if not ``with_root``)."""
+def fk_from_motion(skeleton, motion: torch.Tensor, with_root: bool = True, return_global: bool = False):
+    """[..., 3 + 6J] -> global joint positions [..., J, 3] (root-relative if not ``with_root``); with
+    ``return_global`` also the global rotations [..., J, 3, 3]."""
     from inrmotion.data.rotations import sixd_to_matrix
 
     J = skeleton.num_joints
     rot = sixd_to_matrix(motion[..., 3:].reshape(*motion.shape[:-1], J, 6))
     root = motion[..., :3] if with_root else torch.zeros_like(motion[..., :3])
-    return skeleton.fk(rot, root)
+    return skeleton.fk(rot, root, return_global=return_global)
 
 
 def sample_random_frames(lengths: torch.Tensor, n: int, generator: torch.Generator) -> torch.Tensor:
@@ -160,6 +166,8 @@ def temporal_batch(packed: PackedMotions, index: torch.Tensor, temporal: str, n:
         "motion": packed.motion[rows, frames],
         "joints": packed.joints[rows, frames],
     }
+    if packed.feet is not None:
+        batch["feet"] = packed.feet[rows, frames]
     if neighbours:
         batch["pairs"] = pairs
     return batch

@@ -58,6 +58,10 @@ class LossConfig:
     # Not in the paper: MSE on global joint displacements between frames t and t + 1 (m per frame). R-N
     # batches then carry each frame's successor too (2N frames per sequence). 0 = off.
     velocity: float = 0.0
+    # Not in the paper: MSE on the horizontal displacement of foot points (toe/heel sites) between frames
+    # t and t + 1 where the real foot is in ground contact at both (height <= CONTACT_HEIGHT_M): the feet
+    # of the reconstruction move as the real ones do while they stand. Uses the velocity loss's frame pairs.
+    contact: float = 0.0
     # "global": joints include the root translation (the paper); "root_relative": the root only enters
     # through its own term, so long travelling sequences do not dominate the limbs.
     joint_frame: str = "global"
@@ -84,6 +88,11 @@ class TrainConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     optim: OptimConfig = field(default_factory=OptimConfig)
     loss: LossConfig = field(default_factory=LossConfig)
+
+    @property
+    def needs_frame_pairs(self) -> bool:
+        """The velocity and foot-contact terms compare frames t and t + 1."""
+        return self.loss.velocity > 0 or self.loss.contact > 0
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -153,7 +162,7 @@ class TrainConfig:
             v = getattr(o, name)
             if v is not None and v <= 0:
                 bad(f"optim.{name}", f"is {v}", "use a positive batch size or null (all sequences)")
-        for name in ("rotation", "joints", "root", "kl", "velocity"):
+        for name in ("rotation", "joints", "root", "kl", "velocity", "contact"):
             if getattr(lo, name) < 0:
                 bad(f"loss.{name}", f"is {getattr(lo, name)}", "use a weight >= 0")
         if self.epochs <= 0:

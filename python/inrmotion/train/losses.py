@@ -1,11 +1,12 @@
 """The paper's loss: MSE on 6D rotations + MSE on joint positions through FK + MSE on the root trajectory
 + KL of both codes to N(0, I) (summed over dimensions, averaged over the batch), and optionally (not in the
-paper; weight 0 by default) an MSE on joint velocities between neighbouring frames."""
+paper; weight 0 by default) an MSE on joint velocities between neighbouring frames and a foot-contact term."""
 
 from __future__ import annotations
 
 import torch
 
+from inrmotion.data.skeleton import CONTACT_HEIGHT_M
 from inrmotion.train.batches import fk_from_motion
 
 
@@ -36,9 +37,10 @@ def reconstruction_terms(pred: torch.Tensor, batch: dict, skeleton, loss_cfg, sc
         "root": _masked_mean(root.square(), mask),
     }
     joints = None  # global joint positions of pred, computed once for the terms that need them
-    if loss_cfg.joints > 0 or loss_cfg.velocity > 0:
+    contact = loss_cfg.contact > 0 and "feet" in batch
+    if loss_cfg.joints > 0 or loss_cfg.velocity > 0 or contact:
         # FK's root translation moves every joint alike: global = root-relative + root
-        relative = fk_from_motion(skeleton, pred, with_root=False)
+        relative, glob = fk_from_motion(skeleton, pred, with_root=False, return_global=True)
         joints = relative + pred[..., None, :3]
     if loss_cfg.joints > 0:
         if loss_cfg.joint_frame == "global":
@@ -48,6 +50,8 @@ def reconstruction_terms(pred: torch.Tensor, batch: dict, skeleton, loss_cfg, sc
             terms["joints"] = _masked_mean((relative - target_joints).square(), mask)
     if loss_cfg.velocity > 0:
         terms["velocity"] = _velocity_term(joints, batch)
+    if contact:
+        terms["contact"] = _contact_term(skeleton.foot_points(joints, glob), batch)
     return terms
 
 
@@ -62,6 +66,22 @@ def _velocity_term(joints: torch.Tensor, batch: dict) -> torch.Tensor:
     return _masked_mean((velocity - target).square(), both)
 
 
+def _contact_term(feet: torch.Tensor, batch: dict) -> torch.Tensor:
+    """MSE between predicted and real horizontal (x, z) foot-point displacements from t to t + 1, over the
+    frame pairs where the real point is in ground contact at both frames. The per-frame terms let a foot that
+    should stand drift by its position error from frame to frame (the evaluation's foot skating); the velocity
+    term prices it, but averaged over every joint. A pair without contact costs nothing."""
+    a, b = batch["pairs"]
+    real = batch["feet"]
+    moved = (feet[:, b] - feet[:, a])[..., [0, 2]]
+    target = (real[:, b] - real[:, a])[..., [0, 2]]
+    standing = ((real[:, a, :, 1] <= CONTACT_HEIGHT_M) & (real[:, b, :, 1] <= CONTACT_HEIGHT_M)
+                & (batch["mask"][:, a] & batch["mask"][:, b])[..., None])
+    err = (moved - target).square().mean(-1)  # [B, P, F]
+    w = standing.to(err.dtype)
+    return (err * w).sum() / w.sum().clamp_min(1.0)
+
+
 KL_TERMS = ("kl_sequence", "kl_action")
 
 
@@ -70,5 +90,5 @@ def total_loss(terms: dict, loss_cfg, frame_share: float = 1.0, sequence_share: 
     share of the pass's real frames (reconstruction terms are means over frames) and of its sequences (KL
     is a mean over sequences), so the summed chunks equal one loss over the whole set."""
     weights = {"rotation": loss_cfg.rotation, "root": loss_cfg.root, "joints": loss_cfg.joints,
-               "velocity": loss_cfg.velocity, "kl_sequence": loss_cfg.kl, "kl_action": loss_cfg.kl}
+               "velocity": loss_cfg.velocity, "contact": loss_cfg.contact, "kl_sequence": loss_cfg.kl, "kl_action": loss_cfg.kl}
     return sum(weights[k] * v * (sequence_share if k in KL_TERMS else frame_share) for k, v in terms.items())

@@ -46,7 +46,9 @@ def _default_mlp() -> TrainConfig:
     """The paper's MLP with a CPU schedule (docs/training.md: each choice measured)."""
     cfg = _paper_mlp()
     cfg.preset = "default-mlp"
-    cfg.epochs, cfg.time_budget_s, cfg.checkpoint_every = 3000, 14 * 60.0, 25
+    # Epoch-true: 600 epochs, what the former 14-min budget gave on the idle 2 cores (596), so a run's
+    # learning-rate path and result do not depend on machine load (docs/training.md, "Reproducibility")
+    cfg.epochs, cfg.checkpoint_every, cfg.deterministic = 600, 25, True
     cfg.model.logvar_init = -4.0  # log σ² 1 left the decoder seeing noise for the whole CPU budget
     cfg.optim = OptimConfig(decoder_lr=2e-3, sequence_lr=0.15, action_lr=1e-2, logvar_lr=0.1, clip_norm=2.0,
                             schedule="cosine", final_lr_fraction=0.05, decoder_batch=32, code_batch=None)
@@ -54,7 +56,12 @@ def _default_mlp() -> TrainConfig:
     # Frames are decoded independently, so per-frame errors jitter: at 0 the reconstructions had 1.8× the
     # real jerk, at 100 1.07× (docs/training.md, "Velocity loss")
     cfg.loss.velocity = 100.0
-    cfg.threads = 2  # idle 2 cores: 0.86 s/epoch vs 1.31 s with 1 thread (docs/training.md)
+    # Feet that stand in the real motion stand in the reconstruction: reconstructed foot skating was 0.82 m/s
+    # against 0.43 m/s real with the velocity term alone (docs/training.md, "Foot contact")
+    cfg.loss.contact = 300.0
+    # 1 thread: 2 threads were faster on idle cores (0.86 vs 1.31 s/epoch) but a second process made a
+    # 2-thread epoch 10–20× slower (spin-waiting BLAS threads); both decoders now train side by side
+    cfg.threads = 1
     return cfg
 
 
@@ -64,8 +71,9 @@ def _default_transformer() -> TrainConfig:
     (cheap) crops train the model the browser runs on whole sequences (docs/training.md)."""
     cfg = _paper_transformer()
     cfg.preset = "default-transformer"
-    # 56 min: in 28 min root-relative MPJPE stayed at 5.85 cm, over the 5 cm target (docs/training.md)
-    cfg.epochs, cfg.time_budget_s, cfg.checkpoint_every = 3000, 56 * 60.0, 25
+    # 1400 epochs, what the former 56-min budget gave on the idle 2 cores (1386): in 28 min (705 epochs)
+    # root-relative MPJPE stayed at 5.85 cm, over the 5 cm target (docs/training.md)
+    cfg.epochs, cfg.checkpoint_every, cfg.deterministic = 1400, 25, True
     cfg.frames = 40
     cfg.model = ModelConfig(architecture="transformer", composition="add", beta_dim=128, alpha_dim=128,
                             logvar_init=-10.0, time_dim=128, d_model=128, layers=2, heads=4, feedforward=256,
@@ -76,7 +84,8 @@ def _default_transformer() -> TrainConfig:
     # KL 5e-4 raised the generated jerk 1.17× → 1.26×; the velocity loss (free on C-N crops: the pairs are
     # neighbouring columns) brought it to 0.84× at 30 (0.78× at 100, smoother than real) (docs/training.md)
     cfg.loss.velocity = 30.0
-    cfg.threads = 2
+    cfg.loss.contact = 100.0  # see default-mlp; a third of its weight, as the velocity term
+    cfg.threads = 1  # as default-mlp
     return cfg
 
 

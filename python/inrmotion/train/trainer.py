@@ -31,8 +31,8 @@ class Trainer:
         self.dataset, self.progress, self.plot = dataset, progress, plot
         self.skeleton = dataset.skeleton
         self.packed = PackedMotions.from_dataset(dataset)
-        # R-N with the velocity loss draws its N anchors below L − 1 (each needs a successor)
-        needed = cfg.frames + (1 if cfg.loss.velocity > 0 else 0)
+        # R-N with frame pairs (velocity / contact terms) draws its N anchors below L − 1 (each needs a successor)
+        needed = cfg.frames + (1 if cfg.needs_frame_pairs else 0)
         if cfg.temporal == "random" and int(self.packed.lengths.min()) < needed:
             raise UserError(f"config ({cfg.preset}): field 'frames' is R{cfg.frames} but the shortest training "
                             f"sequence has {int(self.packed.lengths.min())} frames (R-N needs {needed}); "
@@ -112,16 +112,16 @@ class Trainer:
         return list(torch.randperm(n, generator=self.generator).split(batch))
 
     def _pass_frames(self) -> int:
-        """Real frames in one pass's crops (R-N: N per sequence, 2N with the velocity loss's successors;
+        """Real frames in one pass's crops (R-N: N per sequence, 2N with the frame pairs' successors;
         C-N: min(N, L) per sequence)."""
         if self.cfg.temporal == "random":
-            return self.cfg.frames * self.packed.count * (2 if self.cfg.loss.velocity > 0 else 1)
+            return self.cfg.frames * self.packed.count * (2 if self.cfg.needs_frame_pairs else 1)
         return int(self.packed.lengths.clamp(max=self.cfg.frames).sum())
 
     def _forward(self, index: torch.Tensor, with_grad_codes: bool):
         cfg = self.cfg
         batch = temporal_batch(self.packed, index, cfg.temporal, cfg.frames, self.generator,
-                               neighbours=cfg.loss.velocity > 0)
+                               neighbours=cfg.needs_frame_pairs)
         labels = self.packed.labels[index]
         with torch.set_grad_enabled(with_grad_codes):
             code, kl = self.model.sample_code(index, labels, self.generator)
