@@ -17,24 +17,53 @@ def _process_setup(threads: int) -> None:
     torch.set_num_threads(threads)
 
 
+def _coerce(pair: str, key: str, raw: str, annotation: str, current):
+    """Parse one --set value as JSON (bare words are strings) and check it against the field's declared
+    type; a mismatch is a UserError naming the field, the value and the expected type."""
+    try:
+        value = json.loads(raw)
+    except json.JSONDecodeError:
+        value = raw
+    kinds = [k.strip() for k in annotation.split("|")]
+    optional = "None" in kinds
+    if value is None:
+        if optional:
+            return None
+        raise UserError(f"--set '{pair}': field '{key}' cannot be null; expected {annotation}")
+    base = next(k for k in kinds if k != "None")
+    ok = {"int": lambda v: isinstance(v, int) and not isinstance(v, bool),
+          "float": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+          "bool": lambda v: isinstance(v, bool),
+          "str": lambda v: isinstance(v, str),
+          "list[int]": lambda v: isinstance(v, list) and all(isinstance(x, int) and not isinstance(x, bool) for x in v)}
+    check = ok.get(base)
+    if check is None or not check(value):
+        shown = f"{raw!r}" if isinstance(value, str) else json.dumps(value)
+        raise UserError(f"--set '{pair}': field '{key}' expects {annotation}, got {shown} "
+                        f"({type(value).__name__}); e.g. {key}={json.dumps(current)}")
+    return float(value) if base == "float" else value
+
+
 def apply_overrides(cfg, pairs: list[str]):
-    """``--set optim.sequence_lr=0.03`` style overrides; values are JSON (bare words are strings)."""
+    """``--set optim.sequence_lr=0.03`` style overrides; values are JSON (bare words are strings), checked
+    against the config field's type here and against its range by TrainConfig.validate()."""
+    import dataclasses
+
     for pair in pairs or []:
         if "=" not in pair:
             raise UserError(f"--set '{pair}': expected FIELD=VALUE, e.g. optim.decoder_lr=0.001")
         key, raw = pair.split("=", 1)
-        try:
-            value = json.loads(raw)
-        except json.JSONDecodeError:
-            value = raw
         target, parts = cfg, key.split(".")
         for p in parts[:-1]:
-            if not hasattr(target, p):
+            if not dataclasses.is_dataclass(getattr(target, p, None)):
                 raise UserError(f"--set '{pair}': config has no section '{p}'")
             target = getattr(target, p)
-        if not hasattr(target, parts[-1]):
-            raise UserError(f"--set '{pair}': config has no field '{key}'")
-        setattr(target, parts[-1], value)
+        fields = {f.name: f for f in dataclasses.fields(target)}
+        name = parts[-1]
+        if name not in fields or dataclasses.is_dataclass(getattr(target, name)):
+            raise UserError(f"--set '{pair}': config has no field '{key}'; known: "
+                            f"{', '.join(sorted(n for n in fields if not dataclasses.is_dataclass(getattr(target, n))))}")
+        setattr(target, name, _coerce(pair, key, raw, str(fields[name].type), getattr(target, name)))
     return cfg
 
 
