@@ -8,7 +8,7 @@ import { ModelFolder, parseJson } from '../../web/src/manifest/model-folder';
 import { gmmSchema, manifestSchema, realSamplesSchema, skeletonSchema } from '../../web/src/manifest/schema';
 import type { GmmFile, Manifest } from '../../web/src/manifest/schema';
 import { decodeGmm } from '../../web/src/sampler/gmm';
-import { DirSource, MODEL_DIR, modelJson } from './helpers';
+import { DirSource, MODEL_DIR, modelJson, vectors } from './helpers';
 
 type Json = any; // eslint-disable-line @typescript-eslint/no-explicit-any -- mutated copies of real files
 const manifest = modelJson<Manifest>('manifest.json');
@@ -98,6 +98,80 @@ describe('malformed GMM files are rejected', () => {
     g.intervals[0].components[0][key] = g.intervals[0].components[0][key].slice(0, 40);
     expect(() => decodeGmm(gmmSchema.parse(g), 'walk.json')).toThrow(new RegExp(`walk\\.json: intervals\\.0\\.components\\.0\\.${key}: expected \\d+ float`));
   });
+});
+
+describe('malformed format-3 GMM files are rejected, naming the field', () => {
+  // Small files of tests/vectors/gmm_formats.json: length_full (float32, full), length_diag (float16, diag).
+  const files = vectors<{ files: Record<string, Json> }>('gmm_formats.json').files;
+  const lengthFull = files['length_full'];
+  const lengthDiag = files['length_diag'];
+  const intervalFile = files['full'];
+
+  it('the format-3 vector files pass', () => {
+    for (const g of [lengthFull, lengthDiag, intervalFile]) expect(gmmSchema.safeParse(g).success).toBe(true);
+    expect(lengthFull.format_version).toBe(3);
+  });
+
+  const cases: [string, Json, (g: Json) => void, RegExp][] = [
+    ['format 3 without conditioning', intervalFile, (g) => { g.format_version = 3; delete g.conditioning; }, /conditioning: is missing/],
+    ['format 3 without covariance', lengthFull, (g) => delete g.covariance, /covariance: is missing/],
+    ['an unknown format_version', lengthFull, (g) => (g.format_version = 4), /format_version/],
+    ['an unknown conditioning', lengthFull, (g) => (g.conditioning = 'phase'), /conditioning/],
+    ['a length file without length_standardisation', lengthFull, (g) => delete g.length_standardisation, /length_standardisation: is missing/],
+    ['length_standardisation scale 0', lengthFull, (g) => (g.length_standardisation.scale = 0), /length_standardisation: must be/],
+    ['length_standardisation scale < 0', lengthDiag, (g) => (g.length_standardisation.scale = -25), /length_standardisation: must be/],
+    ['length_standardisation mean not a number', lengthFull, (g) => (g.length_standardisation.mean = '70'), /length_standardisation\.mean/],
+    ['two intervals in a length file', lengthFull, (g) => g.intervals.push(structuredClone(g.intervals[0])), /intervals: has 2 entries/],
+    ['a missing length_mean', lengthFull, (g) => delete g.intervals[0].components[1].length_mean, /intervals\.0\.components\.1\.length_mean: is missing/],
+    ['a missing length_scale', lengthDiag, (g) => delete g.intervals[0].components[0].length_scale, /intervals\.0\.components\.0\.length_scale: is missing/],
+    ['length_scale 0', lengthFull, (g) => (g.intervals[0].components[2].length_scale = 0), /intervals\.0\.components\.2\.length_scale: must be a finite number > 0/],
+    ['length_scale < 0', lengthDiag, (g) => (g.intervals[0].components[1].length_scale = -0.8), /intervals\.0\.components\.1\.length_scale: must be a finite number > 0/],
+    ['a missing slope in a full length file', lengthFull, (g) => delete g.intervals[0].components[0].slope, /intervals\.0\.components\.0\.slope: is missing/],
+    ['a slope that is not base64', lengthFull, (g) => (g.intervals[0].components[0].slope = 'not base64!'), /intervals\.0\.components\.0\.slope/],
+  ];
+  for (const [name, base, edit, field] of cases) {
+    it(name, () => {
+      const g = copy(base);
+      edit(g);
+      rejects(gmmSchema, g, field);
+    });
+  }
+
+  it('a diagonal length file needs no slope; an interval file needs no length fields', () => {
+    expect(lengthDiag.intervals[0].components[0].slope).toBeUndefined();
+    const g = copy(intervalFile);
+    g.format_version = 3;
+    g.conditioning = 'intervals';
+    expect(gmmSchema.safeParse(g).success).toBe(true);
+  });
+
+  // Valid base64 of the wrong size or holding NaN/Inf: decodeGmm names the file and field.
+  const f32 = (values: number[]) => Buffer.from(new Float32Array(values).buffer).toString('base64');
+  const withHalf = (b64: string, index: number, bits: number) => {
+    const b = Buffer.from(b64, 'base64');
+    b.writeUInt16LE(bits, index * 2);
+    return b.toString('base64');
+  };
+  const decodeCases: [string, Json, (g: Json) => void, RegExp][] = [
+    ['a slope of the wrong size', lengthFull, (g) => (g.intervals[0].components[1].slope = f32([1, 2, 3, 4, 5])), /walk\.json: intervals\.0\.components\.1\.slope: expected 6 float32 values/],
+    ['a slope with a NaN', lengthFull, (g) => (g.intervals[0].components[0].slope = f32([0, 0, NaN, 0, 0, 0])), /walk\.json: intervals\.0\.components\.0\.slope: value 2 is NaN/],
+    ['a NaN decoded from a float16 mean', lengthDiag, (g) => (g.intervals[0].components[1].mean = withHalf(g.intervals[0].components[1].mean, 3, 0x7e00)), /walk\.json: intervals\.0\.components\.1\.mean: value 3 is NaN/],
+    ['an Infinity decoded from a float16 scale', lengthDiag, (g) => (g.intervals[0].components[0].scale = withHalf(g.intervals[0].components[0].scale, 0, 0x7c00)), /walk\.json: intervals\.0\.components\.0\.scale: value 0 is Infinity/],
+    ['a -Infinity in a float32 cholesky', intervalFile, (g) => {
+      const b = Buffer.from(g.intervals[1].components[0].cholesky, 'base64');
+      b.writeFloatLE(-Infinity, 4);
+      g.intervals[1].components[0].cholesky = b.toString('base64');
+    }, /walk\.json: intervals\.1\.components\.0\.cholesky: value 1 is -Infinity/],
+  ];
+  for (const [name, base, edit, message] of decodeCases) {
+    it(name, () => {
+      const g = copy(base);
+      edit(g);
+      const parsed = gmmSchema.parse(g);
+      expect(() => decodeGmm(parsed, 'walk.json')).toThrow(ArtifactError);
+      expect(() => decodeGmm(parsed, 'walk.json')).toThrow(message);
+    });
+  }
 });
 
 describe('malformed skeletons are rejected', () => {

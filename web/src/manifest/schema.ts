@@ -102,10 +102,23 @@ export type SkeletonFile = z.infer<typeof skeletonSchema>;
 
 const base64 = z.string().regex(/^[A-Za-z0-9+/]*={0,2}$/, 'must be base64');
 
+const gmmComponentSchema = z
+  .object({
+    weight: z.number().min(0).max(1),
+    mean: base64,
+    cholesky: base64.optional(),
+    scale: base64.optional(),
+    // Length-conditional files (conditioning "length", docs/sampling.md §4b) only:
+    length_mean: z.number().optional(),
+    length_scale: z.number().optional(),
+    slope: base64.optional(),
+  });
+
 export const gmmSchema = z
   .object({
-    // 1: before the covariance field (always full); 2: `covariance` says how components store their factor.
-    format_version: z.union([z.literal(1), z.literal(2)]),
+    // 1: before the covariance field (always full); 2: `covariance` says how components store their factor;
+    // 3: `conditioning` says how a length picks the GMM ("intervals": Algorithm 1; "length": §4b).
+    format_version: z.union([z.literal(1), z.literal(2), z.literal(3)]),
     action: z.string(),
     decoder: z.string().optional(),
     composition: z.enum(['concat', 'add']),
@@ -114,22 +127,25 @@ export const gmmSchema = z
     alpha_mean: z.array(z.number()),
     dtype: z.enum(DTYPES),
     covariance: z.enum(['full', 'diag']).optional(),
+    conditioning: z.enum(['intervals', 'length']).optional(),
+    length_standardisation: z.object({ mean: z.number(), scale: z.number() }).loose().optional(),
     intervals: z
       .array(
         z.object({
           start: posInt,
           end: posInt,
-          components: z
-            .array(z.object({ weight: z.number().min(0).max(1), mean: base64, cholesky: base64.optional(), scale: base64.optional() }))
-            .min(1),
+          components: z.array(gmmComponentSchema).min(1),
         }).loose(),
       )
       .min(1),
   })
   .loose()
   .superRefine((g, ctx) => {
-    if (g.format_version === 2 && g.covariance === undefined) {
-      ctx.addIssue({ code: 'custom', path: ['covariance'], message: 'is missing (format_version 2 needs "full" or "diag")' });
+    if (g.format_version >= 2 && g.covariance === undefined) {
+      ctx.addIssue({ code: 'custom', path: ['covariance'], message: `is missing (format_version ${g.format_version} needs "full" or "diag")` });
+    }
+    if (g.format_version >= 3 && g.conditioning === undefined) {
+      ctx.addIssue({ code: 'custom', path: ['conditioning'], message: 'is missing (format_version 3 needs "intervals" or "length")' });
     }
     const factor = g.covariance === 'diag' ? 'scale' : 'cholesky';
     g.intervals.forEach((iv, i) =>
@@ -139,6 +155,29 @@ export const gmmSchema = z
         }
       }),
     );
+    if (g.conditioning === 'length') {
+      const st = g.length_standardisation;
+      if (st === undefined) {
+        ctx.addIssue({ code: 'custom', path: ['length_standardisation'], message: 'is missing (conditioning "length" needs {mean, scale})' });
+      } else if (!(Number.isFinite(st.mean) && Number.isFinite(st.scale) && st.scale > 0)) {
+        ctx.addIssue({ code: 'custom', path: ['length_standardisation'], message: 'must be {mean, scale} with finite numbers and scale > 0' });
+      }
+      if (g.intervals.length !== 1) {
+        ctx.addIssue({ code: 'custom', path: ['intervals'], message: `has ${g.intervals.length} entries; a length-conditional file holds exactly one (the trained length range)` });
+      }
+      g.intervals.forEach((iv, i) =>
+        iv.components.forEach((c, k) => {
+          const at = (f: string) => ['intervals', i, 'components', k, f];
+          if (c.length_mean === undefined) ctx.addIssue({ code: 'custom', path: at('length_mean'), message: 'is missing (conditioning "length")' });
+          else if (!Number.isFinite(c.length_mean)) ctx.addIssue({ code: 'custom', path: at('length_mean'), message: 'must be a finite number' });
+          if (c.length_scale === undefined) ctx.addIssue({ code: 'custom', path: at('length_scale'), message: 'is missing (conditioning "length")' });
+          else if (!(Number.isFinite(c.length_scale) && c.length_scale > 0)) ctx.addIssue({ code: 'custom', path: at('length_scale'), message: `must be a finite number > 0, got ${c.length_scale}` });
+          if (g.covariance !== 'diag' && c.slope === undefined) {
+            ctx.addIssue({ code: 'custom', path: at('slope'), message: 'is missing (conditioning "length", covariance "full")' });
+          }
+        }),
+      );
+    }
     if (g.alpha_mean.length !== g.alpha_dim) {
       ctx.addIssue({ code: 'custom', path: ['alpha_mean'], message: `has ${g.alpha_mean.length} values, alpha_dim is ${g.alpha_dim}` });
     }

@@ -1,4 +1,4 @@
-/** One action's length-conditional GMM, decoded from its JSON file (docs/artifacts.md) for sampling. */
+/** One action's GMMs (per length interval, or one over (β, length)), decoded from its JSON file (docs/artifacts.md) for sampling. */
 import { decodeFloats } from '../manifest/binary';
 import { ArtifactError } from '../manifest/errors';
 import type { GmmFile } from '../manifest/schema';
@@ -13,7 +13,13 @@ export type CovarianceFactor =
 export interface GmmComponent {
   weight: number;
   mean: Float64Array;
+  /** The factor of β's covariance; in a length-conditional file, of its conditional covariance given ℓ. */
   factor: CovarianceFactor;
+  /** Length-conditional files (docs/sampling.md §4b) only, else NaN: μ_ℓk and σ_ℓk of the standardised length. */
+  lengthMean: number;
+  lengthScale: number;
+  /** b_k (beta_dim values): β's conditional mean moves by b_k·(ℓ − μ_ℓk); null in "diag" and interval files (b_k = 0). */
+  slope: Float64Array | null;
 }
 
 export interface GmmInterval {
@@ -28,10 +34,26 @@ export interface ActionGmm {
   betaDim: number;
   alphaDim: number;
   alphaMean: Float64Array;
+  /**
+   * "intervals": one GMM per length interval (Algorithm 1, docs/sampling.md §4); "length": exactly one
+   * interval, [start, end] = the trained length range, with a GMM over (β, ℓ) sampled conditionally on ℓ (§4b).
+   */
+  conditioning: 'intervals' | 'length';
+  /** ℓ = (L − mean) / scale; length-conditional files only. */
+  lengthStandardisation?: { mean: number; scale: number };
   intervals: GmmInterval[];
   /** The trained length range: the union of the intervals. */
   minLength: number;
   maxLength: number;
+}
+
+/** Decodes `count` values of field `where`, rejecting a wrong size and non-finite values (float16/float32 can hold NaN/±Inf). */
+function decodeField(file: string, where: string, text: string, dtype: GmmFile['dtype'], count: number, what: string): Float64Array {
+  const values = decodeFloats(text, dtype, count);
+  if (!values) throw new ArtifactError(file, `${where}: expected ${count} ${dtype} values (${what})`);
+  const bad = values.findIndex((v) => !Number.isFinite(v));
+  if (bad >= 0) throw new ArtifactError(file, `${where}: value ${bad} is ${values[bad]} (a valid file holds finite numbers only)`);
+  return values;
 }
 
 /** Decodes the base64 arrays; `file` names the GMM file in errors. */
@@ -39,27 +61,37 @@ export function decodeGmm(g: GmmFile, file: string): ActionGmm {
   const D = g.beta_dim;
   const packed = (D * (D + 1)) / 2;
   const diag = g.covariance === 'diag';
+  const conditioning = g.conditioning ?? 'intervals';
+  const byLength = conditioning === 'length';
   if (g.composition === 'add' && g.alpha_dim !== D) {
     throw new ArtifactError(file, `composition "add" needs alpha_dim = beta_dim, got ${g.alpha_dim} and ${D}`);
+  }
+  // gmmSchema checks these; repeated here so a file that skipped the schema cannot reach the sampler.
+  const st = g.length_standardisation;
+  if (byLength && !(st && Number.isFinite(st.mean) && Number.isFinite(st.scale) && st.scale > 0)) {
+    throw new ArtifactError(file, 'length_standardisation: must be {mean, scale} with finite numbers and scale > 0 (conditioning "length")');
+  }
+  if (byLength && g.intervals.length !== 1) {
+    throw new ArtifactError(file, `intervals: has ${g.intervals.length} entries; a length-conditional file holds exactly one`);
   }
   const intervals = g.intervals.map((iv, i) => ({
     start: iv.start,
     end: iv.end,
-    components: iv.components.map((c, k) => {
+    components: iv.components.map((c, k): GmmComponent => {
       const where = `intervals.${i}.components.${k}`;
-      const mean = decodeFloats(c.mean, g.dtype, D);
-      if (!mean) throw new ArtifactError(file, `${where}.mean: expected ${D} ${g.dtype} values (beta_dim)`);
-      let factor: CovarianceFactor;
-      if (diag) {
-        const scale = decodeFloats(c.scale ?? '', g.dtype, D);
-        if (!scale) throw new ArtifactError(file, `${where}.scale: expected ${D} ${g.dtype} values (beta_dim)`);
-        factor = { kind: 'diag', scale };
-      } else {
-        const values = decodeFloats(c.cholesky ?? '', g.dtype, packed);
-        if (!values) throw new ArtifactError(file, `${where}.cholesky: expected ${packed} ${g.dtype} values (beta_dim·(beta_dim+1)/2)`);
-        factor = { kind: 'full', packed: values };
+      const mean = decodeField(file, `${where}.mean`, c.mean, g.dtype, D, 'beta_dim');
+      const factor: CovarianceFactor = diag
+        ? { kind: 'diag', scale: decodeField(file, `${where}.scale`, c.scale ?? '', g.dtype, D, 'beta_dim') }
+        : { kind: 'full', packed: decodeField(file, `${where}.cholesky`, c.cholesky ?? '', g.dtype, packed, 'beta_dim·(beta_dim+1)/2') };
+      if (!byLength) return { weight: c.weight, mean, factor, lengthMean: NaN, lengthScale: NaN, slope: null };
+      const lengthMean = c.length_mean;
+      const lengthScale = c.length_scale;
+      if (lengthMean === undefined || !Number.isFinite(lengthMean)) throw new ArtifactError(file, `${where}.length_mean: must be a finite number (conditioning "length")`);
+      if (lengthScale === undefined || !(Number.isFinite(lengthScale) && lengthScale > 0)) {
+        throw new ArtifactError(file, `${where}.length_scale: must be a finite number > 0 (conditioning "length")`);
       }
-      return { weight: c.weight, mean, factor };
+      const slope = diag ? null : decodeField(file, `${where}.slope`, c.slope ?? '', g.dtype, D, 'beta_dim');
+      return { weight: c.weight, mean, factor, lengthMean, lengthScale, slope };
     }),
   }));
   return {
@@ -68,6 +100,8 @@ export function decodeGmm(g: GmmFile, file: string): ActionGmm {
     betaDim: D,
     alphaDim: g.alpha_dim,
     alphaMean: Float64Array.from(g.alpha_mean),
+    conditioning,
+    ...(byLength ? { lengthStandardisation: { mean: st!.mean, scale: st!.scale } } : {}),
     intervals,
     minLength: Math.min(...intervals.map((iv) => iv.start)),
     maxLength: Math.max(...intervals.map((iv) => iv.end)),

@@ -1,5 +1,8 @@
-/** Drawing one motion code for (action, length, seed): docs/sampling.md §4, in its order of draws. */
-import type { ActionGmm } from './gmm';
+/**
+ * Drawing one motion code for (action, length, seed): docs/sampling.md §4 (interval files) and §4b
+ * (length-conditional files), in their order of draws and of binary64 operations.
+ */
+import type { ActionGmm, GmmComponent } from './gmm';
 import { pickInterval } from './gmm';
 import { Xoshiro128 } from './prng';
 
@@ -11,6 +14,8 @@ export interface CodeSample {
   component: number;
   /** The component draw and the standard normals, kept so a mismatch with Python can be located. */
   u: number;
+  /** The component weights u was walked over: the file's, or π conditional on the length (§4b). */
+  weights: Float64Array;
   epsilon: Float64Array;
   beta: Float64Array;
   /** The composed code, as the decoder's float32 input. */
@@ -19,6 +24,41 @@ export interface CodeSample {
 
 export function clampLength(gmm: ActionGmm, length: number): number {
   return Math.min(gmm.maxLength, Math.max(gmm.minLength, Math.round(length)));
+}
+
+/**
+ * docs/sampling.md §4b step 2: π_k ∝ w_k·N(ℓ; μ_ℓk, σ_ℓk²), in log space with the maximum subtracted, in file
+ * order; a zero weight gives π_k = 0. The same binary64 operations, in the same order, as Python's
+ * `conditional_weights` (Math.log/Math.exp may differ from Python's in the last bit).
+ */
+export function conditionalWeights(comps: ReadonlyArray<GmmComponent>, ell: number): Float64Array {
+  const M = comps.length;
+  const g = new Float64Array(M);
+  let top = -Infinity;
+  for (let k = 0; k < M; k++) {
+    const c = comps[k]!;
+    const z = (ell - c.lengthMean) / c.lengthScale;
+    g[k] = c.weight > 0 ? Math.log(c.weight) - Math.log(c.lengthScale) - 0.5 * (z * z) : -Infinity;
+    if (g[k]! > top) top = g[k]!;
+  }
+  const r = new Float64Array(M);
+  let total = 0;
+  for (let k = 0; k < M; k++) {
+    r[k] = g[k]! > -Infinity ? Math.exp(g[k]! - top) : 0;
+    total += r[k]!;
+  }
+  for (let k = 0; k < M; k++) r[k] = r[k]! / total;
+  return r;
+}
+
+/** §4 step 3: the first k with u < Σ_{i≤k} w_i (binary64, file order); the last if rounding leaves none. */
+export function chooseComponent(weights: ArrayLike<number>, u: number): number {
+  let acc = 0;
+  for (let k = 0; k < weights.length; k++) {
+    acc += weights[k]!;
+    if (u < acc) return k;
+  }
+  return weights.length - 1;
 }
 
 export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number): CodeSample {
@@ -30,18 +70,23 @@ export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number
   const rng = new Xoshiro128(seed >>> 0);
 
   const u = rng.uniform();
-  let acc = 0;
-  let component = comps.length - 1;
-  for (let k = 0; k < comps.length; k++) {
-    acc += comps[k]!.weight;
-    if (u < acc) {
-      component = k;
-      break;
-    }
-  }
+  // §4b step 1: ℓ = (L − mean) / scale, for length-conditional files only.
+  const st = gmm.conditioning === 'length' ? gmm.lengthStandardisation : undefined;
+  if (gmm.conditioning === 'length' && !st) throw new RangeError(`the length-conditional GMM of "${gmm.action}" has no length_standardisation`);
+  const ell = st ? (length - st.mean) / st.scale : NaN;
+  const weights = st ? conditionalWeights(comps, ell) : Float64Array.from(comps, (c) => c.weight);
+  const component = chooseComponent(weights, u);
 
   const D = gmm.betaDim;
-  const { mean, factor } = comps[component]!;
+  const { factor, slope } = comps[component]!;
+  let mean = comps[component]!.mean;
+  if (st && slope) {
+    // §4b step 4: m_i = μ_i + b_i·d with d = ℓ − μ_ℓk (a "diag" file has no slope: b = 0, m = μ).
+    const d = ell - comps[component]!.lengthMean;
+    const m = new Float64Array(D);
+    for (let i = 0; i < D; i++) m[i] = mean[i]! + slope[i]! * d;
+    mean = m;
+  }
   const eps = rng.normals(D);
   const beta = new Float64Array(D);
   if (factor.kind === 'diag') {
@@ -66,5 +111,5 @@ export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number
     code = new Float32Array(D);
     for (let i = 0; i < D; i++) code[i] = beta[i]! + alpha[i]!;
   }
-  return { length, clamped: length !== requestedLength, interval, component, u, epsilon: eps, beta, code };
+  return { length, clamped: length !== requestedLength, interval, component, u, weights, epsilon: eps, beta, code };
 }
