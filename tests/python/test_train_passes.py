@@ -118,3 +118,51 @@ def test_velocity_loss_trains_and_is_logged_with_its_frame_share(architecture):
     before = _snapshot(tr.model.decoder)
     terms = tr._decoder_pass()
     assert terms["velocity"] > 0 and not _same(before, _snapshot(tr.model.decoder))
+
+
+def test_contact_term_prices_only_feet_that_stand_in_the_real_motion():
+    from inrmotion.train.losses import _contact_term
+
+    # 2 foot points over 3 frames: point 0 stands on the ground (y = 0.02), point 1 is in the air (y = 0.3)
+    real = torch.zeros(1, 3, 2, 3)
+    real[..., 0, 1], real[..., 1, 1] = 0.02, 0.3
+    batch = {"feet": real, "pairs": torch.tensor([[0, 1], [1, 2]]), "mask": torch.ones(1, 3, dtype=torch.bool)}
+    assert float(_contact_term(real.clone(), batch)) == 0.0
+    flying = real.clone()
+    flying[0, :, 1, 0] = torch.tensor([0.0, 0.5, 1.0])  # the airborne point moves: no cost
+    assert float(_contact_term(flying, batch)) == 0.0
+    sliding = real.clone()
+    sliding[0, :, 0, 0] = torch.tensor([0.0, 0.1, 0.2])  # the standing point slides 0.1 m per frame in x
+    assert float(_contact_term(sliding, batch)) == pytest.approx(0.1 ** 2 / 2)  # mean over x and z
+    lifted = real.clone()
+    lifted[0, :, 0, 1] = torch.tensor([0.0, 0.1, 0.2])  # vertical motion is not skating
+    assert float(_contact_term(lifted, batch)) == 0.0
+
+
+def test_contact_term_trains_and_needs_frame_pairs():
+    cfg = _cfg("mlp")
+    cfg.loss.contact = 10.0
+    assert cfg.needs_frame_pairs
+    tr = Trainer(cfg, synthetic_dataset(6), None, progress=False)
+    assert tr.packed.feet is not None and tr._pass_frames() == 2 * cfg.frames * tr.packed.count
+    terms = tr._decoder_pass()
+    assert "contact" in terms and terms["contact"] >= 0
+
+
+def test_two_runs_of_a_preset_give_the_same_losses():
+    """Epoch-true presets: the learning-rate path depends on epochs only, so two runs agree exactly."""
+    logs = []
+    for _ in range(2):
+        cfg = get_preset("tiny")
+        cfg.epochs = 30
+        tr = Trainer(cfg, synthetic_dataset(6), None, progress=False)
+        logs.append([(r["lr_factor"], r["decoder_pass"], r["code_pass"]) for r in
+                     (tr.train_epoch() for _ in range(cfg.epochs))])
+    assert logs[0] == logs[1]
+
+
+@pytest.mark.parametrize("preset", ["default-mlp", "default-transformer"])
+def test_cpu_presets_are_epoch_true(preset):
+    """No wall-clock budget: the epoch count and the cosine schedule do not depend on machine load."""
+    cfg = get_preset(preset)
+    assert cfg.time_budget_s is None and cfg.deterministic and cfg.epochs in (600, 1400)
