@@ -37,9 +37,8 @@ def test_every_preset_validates_and_round_trips():
         assert TrainConfig.from_dict(cfg.to_dict()).to_dict() == cfg.to_dict()
     # CPU defaults keep 128-d sequence codes (β) for both decoders: the browser's GMMs stay small.
     assert get_preset("default-mlp").model.beta_dim == get_preset("default-transformer").model.beta_dim == 128
-    assert get_preset("default-mlp").time_budget_s <= 15 * 60
-    # twice the 28 min: the training issue's allowance, taken because 28 min missed 5 cm (docs/training.md)
-    assert get_preset("default-transformer").time_budget_s <= 2 * 28 * 60
+    # epoch counts calibrated on the former budgets (14 and 56 min on the idle 2 cores, docs/training.md)
+    assert get_preset("default-mlp").epochs == 600 and get_preset("default-transformer").epochs == 1400
 
 
 @pytest.mark.parametrize("argv, message", [
