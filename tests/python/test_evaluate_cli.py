@@ -23,6 +23,10 @@ def test_cli_train_fit_recognizer_evaluate(tmp_path, capsys):
     report = json.loads((tmp_path / "reports" / "tiny-eval.json").read_text())
     assert report["protocol"]["replications"] == 2 and report["dataset"]["num_sequences"] == 4
     assert (tmp_path / "reports" / "tiny-eval.md").read_text().startswith("# Evaluation")
+    # The whole-motion measures and the fit log's component counts reach the report.
+    assert report["rows"]["replay"] and report["completeness"]["generated"]["cells_total"] > 0
+    assert report["novelty"]["generated"]["summary"]["median_nn_m"]["mean"] > 0
+    assert report["gmm_components"]["components"] > 0
     # A recognizer whose artifact names another dataset is refused before any sampling.
     from inrmotion.evaluate.recognizer import load_recognizer, save_recognizer
 

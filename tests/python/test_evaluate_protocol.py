@@ -59,7 +59,7 @@ def test_reconstructed_row_decodes_the_training_code_means(pipeline, result):
     assert err.mean() == pytest.approx(expected, rel=1e-4)
     # The decoder's ceiling: reconstructions are recognised at least as well as GMM samples.
     rows = result["rows"]
-    assert set(rows) == {"real", "reconstructed", "generated"}
+    assert set(rows) == {"real", "reconstructed", "generated", "replay"}
     assert rows["reconstructed"]["accuracy"]["mean"] >= rows["generated"]["accuracy"]["mean"]
     assert "Reconstructed (training code means, no GMM)" in markdown(result)
 

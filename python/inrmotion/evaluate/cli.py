@@ -64,8 +64,13 @@ def cmd_evaluate(args) -> int:
     for w in result["warnings"]:
         print(f"warning: {w}")
     g, r = result["rows"]["generated"], result["rows"]["real"]
+    frac = result["completeness"]["generated"]["fraction_passing"]
+    complete = "–" if frac is None else f"{frac:.2f}"
+    nov = result["novelty"]["generated"]["summary"].get("ratio")
+    ratio = "–" if nov is None else f"{nov['mean']:.2f}"
     print(f"inrmotion evaluate: {args.run}: FID {g['fid']['mean']:.3f} (real {r['fid']['mean']:.3f}), accuracy "
-          f"{g['accuracy']['mean']:.3f} (real {r['accuracy']['mean']:.3f}) -> {js}, {md} "
+          f"{g['accuracy']['mean']:.3f} (real {r['accuracy']['mean']:.3f}), complete {complete} of cells, "
+          f"novelty ratio {ratio} -> {js}, {md} "
           f"({time.perf_counter() - start:.0f} s)")
     return 0
 

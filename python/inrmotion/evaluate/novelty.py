@@ -53,6 +53,14 @@ class TrainingReference:
         self.labels = np.asarray(labels)
         self.rel = [root_relative(j).astype(np.float32) for j in real_joints]
         self.by_action = {int(a): np.flatnonzero(self.labels == a) for a in np.unique(self.labels)}
+        # per action the sequences zero-padded to a common length, for one-gather resampling
+        self._padded = {}
+        for a, idx in self.by_action.items():
+            T = np.array([self.rel[t].shape[0] for t in idx])
+            pad = np.zeros((idx.size, T.max(), *self.rel[idx[0]].shape[1:]), np.float32)
+            for k, t in enumerate(idx):
+                pad[k, :T[k]] = self.rel[t]
+            self._padded[a] = (pad, T)
         self.sources = sources
         if recon_joints is not None:
             self.recon_error = np.array([np.linalg.norm(root_relative(r) - x, axis=-1).mean()
@@ -61,6 +69,19 @@ class TrainingReference:
             self.recon_error = None
         loo = self.nearest(real_joints, self.labels, exclude=np.arange(len(real_joints)))
         self.loo = loo
+
+    def resampled(self, action: int, frames: int) -> np.ndarray:
+        """The action's training sequences resampled to ``frames`` frames (progress.resample, batched):
+        [Na, frames, J, 3] float32."""
+        pad, T = self._padded[action]
+        if frames == 1:
+            return pad[:, :1].copy()
+        s = np.linspace(0.0, 1.0, frames)[None] * (T[:, None] - 1.0)  # [Na, frames]
+        i0 = np.clip(np.floor(s).astype(np.int64), 0, (T - 1)[:, None])
+        i1 = np.minimum(i0 + 1, (T - 1)[:, None])
+        w = (s - i0)[..., None, None].astype(np.float32)
+        rows = np.arange(T.size)[:, None]
+        return (1.0 - w) * pad[rows, i0] + w * pad[rows, i1]
 
     def nearest(self, joint_list: list[np.ndarray], labels, exclude: np.ndarray | None = None) -> dict:
         """Per motion: NN distance to the training sequences of its action, the NN's index, and whether
@@ -73,8 +94,8 @@ class TrainingReference:
             train = self.by_action[int(a)]
             for L in np.unique(lengths[labels == a]):
                 group = np.flatnonzero((labels == a) & (lengths == L))
-                stack = np.stack([resample(self.rel[t], int(L)) for t in train])  # [Na, L, J, 3]
-                q = np.stack([root_relative(joint_list[k]) for k in group])  # [g, L, J, 3]
+                stack = self.resampled(int(a), int(L))  # [Na, L, J, 3]
+                q = np.stack([root_relative(joint_list[k]) for k in group]).astype(np.float32)  # [g, L, J, 3]
                 d = np.linalg.norm(q[:, None] - stack[None], axis=-1).mean(axis=(2, 3))  # [g, Na]
                 if exclude is not None:
                     d[np.asarray(exclude)[group][:, None] == train[None]] = np.inf

@@ -63,19 +63,171 @@ def quality_bar(result: dict) -> list[tuple[str, str, bool | None]]:
     for name, b in result["length_buckets"]["generated"].items():
         if b["mean"] is not None:
             out.append((f"{name} bucket accuracy ≥ 0.9", f"{b['mean']:.3f}", b["mean"] >= 0.9))
+    nov = (result.get("novelty") or {}).get("generated")
+    if nov and "ratio" in nov["summary"]:
+        v = nov["summary"]["ratio"]["mean"]
+        out.append((f"novelty ratio ≥ {nov['bar']['ratio_bar']}", f"{v:.3f}", v >= nov["bar"]["ratio_bar"]))
+        per = nov["ratio_per_action"]
+        if per:
+            worst = min(per, key=lambda k: per[k]["mean"])
+            out.append((f"novelty ratio ≥ {nov['bar']['per_action_bar']} in every action",
+                        f"min {per[worst]['mean']:.3f} ({worst})", not nov["bar"]["actions_below"]))
+    comp = (result.get("completeness") or {}).get("generated")
+    if comp and comp.get("fraction_passing") is not None:
+        out.append(("completeness cells passing (no bar yet)",
+                    f"{comp['fraction_passing']:.3f} ({comp['cells_passing']}/{comp['cells_total']})", None))
     out.append(("FID (no bar: as low as possible)", f"{g['fid']['mean']:.3f} vs real {r['fid']['mean']:.3f}", None))
     return out
 
 
 RECONSTRUCTED_LABEL = "Reconstructed (training code means, no GMM)"
+REPLAY_LABEL = "Replay (training posteriors β ~ N(μᵢ, σᵢ²), no GMM)"
 
 
 def _row_labels(result: dict, real: str, generated: str) -> list[tuple[str, str]]:
-    """Table rows in order; reports written before the reconstructed row existed have none."""
+    """Table rows in order; reports written before the reconstructed / replay rows existed have none."""
     rows = [("real", real)]
     if "reconstructed" in result["rows"]:
         rows.append(("reconstructed", RECONSTRUCTED_LABEL))
-    return rows + [("generated", generated)]
+    rows.append(("generated", generated))
+    if "replay" in result["rows"]:
+        rows.append(("replay", REPLAY_LABEL))
+    return rows
+
+
+COMPLETENESS_MEASURES = [("root_height_change_m", "Root height Δ (m)", 2),
+                         ("root_rotation_travelled_deg", "Root rotation travelled (°)", 0),
+                         ("heading_change_deg", "Heading Δ (°)", 0), ("root_displacement_m", "Root displacement (m)", 2)]
+COMPLETENESS_ROWS = [("reconstructed", "Reconstructed"), ("generated", "Generated"), ("replay", "Replay")]
+
+
+def _num(v, digits) -> str:
+    """``v`` with ``digits`` decimals, "–" for None, and no "-0" for values that round to zero."""
+    if v is None:
+        return "–"
+    text = f"{v:.{digits}f}"
+    return text.lstrip("-") if float(text) == 0 else text
+
+
+def _verdict(v: dict, digits, with_real: bool = True) -> str:
+    if v.get("median") is None:
+        return "–"
+    mark = "✓" if v["pass"] else "**✗**"
+    real = (f"{_num(v['real_median'], digits)} [{_num(v['real_q25'], digits)}, {_num(v['real_q75'], digits)}] → "
+            if with_real else "")
+    return f"{real}{_num(v['median'], digits)} {mark}"
+
+
+def completeness_markdown(result: dict) -> list[str]:
+    comp = result.get("completeness")
+    if not comp:
+        return []
+    out = ["", "## Completeness per length (whole motions)", "",
+           "Whole-motion action-progress measures per action × length bucket (each action's real lengths in "
+           f"buckets of ≈ {100 * result['completeness_rule']['bucket_width']:.0f} % width with ≥ "
+           f"{result['completeness_rule']['bucket_min_sequences']} real sequences): a cell passes when the row's "
+           f"median is within {100 * result['completeness_rule']['relative_tolerance']:.0f} % of the real median, "
+           "or, where the real median is near zero, inside the real IQR or within the measure's floor "
+           "(docs/evaluation.md, \"Completeness per length\"). FID: the row vs the real motions on recognizer "
+           "features of the time-normalised whole motion (real vs itself: 0).", ""]
+    rows = []
+    for key, label in COMPLETENESS_ROWS:
+        c = comp.get(key)
+        if not c:
+            continue
+        frac = c["fraction_passing"]
+        rows.append([label, f"{_num(frac, 3)} ({c['cells_passing']}/{c['cells_total']})"]
+                    + [_num(c["pass_fraction_per_measure"][m], 2) for m, _, _ in COMPLETENESS_MEASURES]
+                    + [cell(c.get("fid_pooled"), 3), cell(c.get("fid_bucket_mean"), 3)])
+    out.append(table(["", "Cells passing"] + [h for _, h, _ in COMPLETENESS_MEASURES]
+                     + ["FID whole motion (pooled)", "FID per bucket (mean)"], rows))
+    checks = comp["generated"].get("shortest_bucket", {})
+    if checks:
+        out += ["", "Shortest bucket of the actions where truncation shows (real median [IQR] → row median):", ""]
+        rows = []
+        for action, chk in checks.items():
+            digits = dict((m, d) for m, _, d in COMPLETENESS_MEASURES)[chk["measure"]]
+            label = dict((m, h) for m, h, _ in COMPLETENESS_MEASURES)[chk["measure"]]
+            row = [f"{action} {chk['lengths'][0]}–{chk['lengths'][1]} frames", label,
+                   f"{_num(chk['real_median'], digits)} [{_num(chk['real_q25'], digits)}, {_num(chk['real_q75'], digits)}]"]
+            for key, _ in COMPLETENESS_ROWS:
+                other = comp.get(key, {}).get("shortest_bucket", {}).get(action)
+                row.append(_verdict(other, digits, with_real=False) if other else "–")
+            rows.append(row)
+        out.append(table(["Bucket", "Measure", "Real"] + [lab for _, lab in COMPLETENESS_ROWS], rows))
+    gen = comp["generated"]
+    out += ["", "### Generated vs real per action and length bucket", "",
+            "Each cell: real median [q25, q75] → generated median (all replications pooled), ✓ pass / ✗ fail.", ""]
+    rows = []
+    for c in gen["cells"]:
+        rows.append([c["action"], f"{c['lengths'][0]}–{c['lengths'][1]}", str(c["count"])]
+                    + [_verdict(c["measures"][m], dg) for m, _, dg in COMPLETENESS_MEASURES]
+                    + [cell(c.get("fid"), 2)])
+    out.append(table(["Action", "Frames", "n"] + [h for _, h, _ in COMPLETENESS_MEASURES] + ["FID"], rows))
+    return out
+
+
+NOVELTY_COLUMNS = [("median_nn_m", "Median NN distance (cm)"), ("ratio", "Ratio to real LOO"),
+                   ("min_ratio_per_action", "Min ratio per action"), ("normalised_ratio", "Normalised ratio"),
+                   ("copied_fraction", "Copied fraction")]
+
+
+def novelty_markdown(result: dict) -> list[str]:
+    nov = result.get("novelty")
+    if not nov:
+        return []
+    out = ["", "## Novelty (data-copying test)", "",
+           "Nearest training sequence of the same action per motion: root-relative joints, the training sequence "
+           "resampled to the motion's length, mean per-joint distance. Ratio = median NN distance / the real "
+           "sequences' median leave-one-out NN distance (< 1: closer to the training data than it is to itself; "
+           "bar ≥ 0.9 overall, ≥ 0.8 per action). Normalised ratio: 0 = as close as the reconstructions, "
+           "1 = as far as real sequences from each other. Copied fraction: nearer to a training sequence than "
+           "its own reconstruction error (docs/evaluation.md, \"Novelty\").", ""]
+    labels = [("real", "Real (leave-one-out)"), ("reconstructed", RECONSTRUCTED_LABEL),
+              ("generated", "Generated"), ("replay", REPLAY_LABEL)]
+    rows = []
+    for key, label in labels:
+        if key not in nov:
+            continue
+        s = nov[key]["summary"]
+        vals = []
+        for m, _ in NOVELTY_COLUMNS:
+            e = s.get(m)
+            if m == "median_nn_m" and e:
+                e = {"mean": 100 * e["mean"], "ci95": 100 * e["ci95"]}
+            vals.append(cell(e, 2 if m == "median_nn_m" else 3))
+        rows.append([label] + vals)
+    out.append(table([""] + [h for _, h in NOVELTY_COLUMNS], rows))
+    same = nov.get("real", {}).get("summary", {}).get("nn_same_clip_fraction")
+    if same:
+        out += ["", f"Real sequences whose nearest other sequence comes from the same source clip: "
+                    f"{same['mean']:.3f} (augmented copies of one clip lie near each other; expected, and part "
+                    "of why the real leave-one-out distance is small)."]
+    per = [(key, label) for key, label in labels[1:] if key in nov and nov[key].get("ratio_per_action")]
+    if per:
+        names = list(nov[per[0][0]]["ratio_per_action"])
+        out += ["", "Ratio per action:", ""]
+        out.append(table([""] + names, [[label.split(" (")[0]] + [cell(nov[key]["ratio_per_action"].get(n), 2)
+                                                                  for n in names] for key, label in per]))
+    return out
+
+
+def domination_markdown(result: dict) -> list[str]:
+    if "gmm_components" not in result:
+        return []
+    dom = result["gmm_components"]
+    out = ["", "## GMM components dominated by one training sequence", ""]
+    if not dom:
+        return out + ["No `gmm/fit_log.json` in the run: —."]
+
+    def show(v):
+        return "—" if v is None else str(v)
+
+    rows = [[name, str(a["intervals"]), str(a["components"]), show(a["dominated_components"])]
+            for name, a in dom["actions"].items()]
+    rows.append(["**all**", "", str(dom["components"]), show(dom["dominated_components"])])
+    return out + ["From `inrmotion fit`'s log (`dominated_components` per interval; — where the log predates it).",
+                  "", table(["Action", "Intervals", "Components", "Dominated by one sequence"], rows)]
 
 
 def markdown(result: dict, title: str | None = None) -> str:
@@ -104,12 +256,19 @@ def markdown(result: dict, title: str | None = None) -> str:
     if per_action:
         out += ["", "## Generated accuracy per action", ""]
         names = list(per_action)
-        out.append(table(names, [[cell(per_action[n], 2) for n in names]]))
+        acc_rows = [["Generated"] + [cell(per_action[n], 2) for n in names]]
+        replay = result["accuracy_per_action"].get("replay")
+        if replay:
+            acc_rows.append(["Replay"] + [cell(replay.get(n), 2) for n in names])
+        out.append(table([""] + names, acc_rows))
     out += ["", "## Motion metrics (full-length motions)", ""]
     rows = []
     for key, label in _row_labels(result, "Real", "Generated"):
         rows.append([label] + [cell(result["motion"][key].get(m), dg) for m, _, dg in MOTION_COLUMNS])
     out.append(table([""] + [h for _, h, _ in MOTION_COLUMNS], rows))
+    out += completeness_markdown(result)
+    out += novelty_markdown(result)
+    out += domination_markdown(result)
     out += ["", "## Quality bar (issue 5, shipped defaults)", ""]
     out.append(table(["Criterion", "Measured", "Met"],
                      [[c, v, "–" if ok is None else ("yes" if ok else "**no**")]
@@ -132,19 +291,43 @@ PAPER_HUMANACT12 = [("Real data", "0.020", "0.997", "6.85", "2.45"), ("ACTOR", "
                     ("INR (paper, Transformer)", "0.088", "0.973", "6.881", "2.569")]
 
 
+def _complete_cell(res: dict, key: str) -> str:
+    c = (res.get("completeness") or {}).get(key)
+    if not c or c.get("fraction_passing") is None:
+        return "–"
+    return f"{c['fraction_passing']:.2f} ({c['cells_passing']}/{c['cells_total']})"
+
+
+def _novelty_cell(res: dict, key: str) -> str:
+    n = (res.get("novelty") or {}).get(key)
+    return cell(n["summary"].get("ratio"), 2) if n else "–"
+
+
 def summary_markdown(results: list[dict]) -> str:
     """The short results table (ours vs the real row; the paper's HumanAct12 numbers labelled as such)."""
     cols = [("fid", 3), ("accuracy", 3), ("diversity", 3), ("multimodality", 3), ("mms", 3)]
-    rows = [["Real data (two passes)"] + [cell(results[0]["rows"]["real"][m], d) for m, d in cols]]
+    has_new = any("novelty" in r for r in results)
+    real_extra = ["reference", "1 (LOO)"] if has_new else ["–", "–"]
+    rows = [["Real data (two passes)"] + [cell(results[0]["rows"]["real"][m], d) for m, d in cols] + real_extra]
     for res in results:
         dec = res["decoder"]
         rows.append([f"INR-Motion {dec['architecture']} ({dec['preset']})"]
-                    + [cell(res["rows"]["generated"][m], d) for m, d in cols])
+                    + [cell(res["rows"]["generated"][m], d) for m, d in cols]
+                    + [_complete_cell(res, "generated"), _novelty_cell(res, "generated")])
+        if "replay" in res["rows"]:
+            rows.append(["↳ replay of its training posteriors"]
+                        + [cell(res["rows"]["replay"][m], d) for m, d in cols]
+                        + [_complete_cell(res, "replay"), _novelty_cell(res, "replay")])
     d = results[0]["dataset"]
     text = [f"Embedded DeepMimic set ({d['num_sequences']} sequences, {len(d['actions'])} actions), our recognizer, "
             f"{results[0]['protocol']['replications']} replications (mean ± 95% CI); details in "
             "reports/<run>.md and docs/evaluation.md.", "",
-            table(["", "FID ↓", "Accuracy ↑", "Diversity →", "Multimodality →", "MMS →"], rows), "",
+            table(["", "FID ↓", "Accuracy ↑", "Diversity →", "Multimodality →", "MMS →",
+                   "Complete (cells passing) ↑", "Novelty ratio →1"], rows), "",
+            "Complete: fraction of (action, length bucket, measure) cells whose whole-motion measure matches the "
+            "real median; novelty ratio: median distance to the nearest training sequence over the real "
+            "leave-one-out one (< 1: copying); replay: training posteriors decoded directly, the copying "
+            "reference.", "",
             "For context only — **HumanAct12, a different dataset and recognizer** (published numbers):", "",
             table(["", "FID ↓", "Accuracy ↑", "Diversity →", "Multimodality →"], [list(r) for r in PAPER_HUMANACT12])]
     return "\n".join(text) + "\n"
