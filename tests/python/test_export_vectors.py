@@ -2,6 +2,7 @@
 numbers), and the vectors are right by independent computation."""
 
 import base64
+import math
 import hashlib
 import json
 from pathlib import Path
@@ -62,13 +63,18 @@ def test_gmm_format_vectors_are_current_and_cover_every_form():
         [{k: c[k] for k in ("file", "interval", "component", "u")} for c in old["cases"]], REGENERATE
     for f, o in zip(fresh["cases"], old["cases"]):
         np.testing.assert_allclose(f["beta"], o["beta"], rtol=0, atol=1e-12, err_msg=REGENERATE)
-    forms = {(d["format_version"], d.get("covariance", "full"), d["composition"]) for d in old["files"].values()}
-    assert forms == {(2, "full", "concat"), (2, "diag", "add"), (1, "full", "concat")}
-    # the format-1 file is the format-2 full file without the field: both decode to the same samples
+    forms = {(d["format_version"], d.get("covariance", "full"), d.get("conditioning", "intervals"))
+             for d in old["files"].values()}
+    assert forms == {(3, "full", "intervals"), (3, "diag", "intervals"), (3, "full", "length"),
+                     (3, "diag", "length"), (2, "diag", "intervals"), (1, "full", "intervals")}
+    # the format-1/2 files are the format-3 interval files without the newer fields: the same samples
     by_file = {}
     for c in old["cases"]:
         by_file.setdefault(c["file"], []).append(c["beta"])
-    assert by_file["format_1_full"] == by_file["full"]
+    assert by_file["format_1_full"] == by_file["full"] and by_file["format_2_diag"] == by_file["diag"]
+    # length-conditional cases: the component weights depend on the length
+    weights = {c["length"]: tuple(c["weights"]) for c in old["cases"] if c["file"] == "length_full"}
+    assert weights[30] != weights[120]
 
 
 def test_decoder_and_fk_vectors_are_current(manifest):
@@ -84,12 +90,21 @@ def _sample_by_hand(g: dict, case: dict) -> str:
     base64 here, not via the library); returns the file's covariance type."""
     dt = {"float16": "<f2", "float32": "<f4", "float64": "<f8"}[g["dtype"]]
     iv = g["intervals"][case["interval"]]
-    assert iv["start"] <= case.get("clamped_length", case["length"]) <= iv["end"]
+    length = case.get("clamped_length", case["length"])
+    assert iv["start"] <= length <= iv["end"]
+    weights = [comp["weight"] for comp in iv["components"]]
+    by_length = g.get("conditioning") == "length"
+    if by_length:  # docs/sampling.md §4b: w_k N(ℓ; μ_ℓk, σ_ℓk²), normalised
+        ell = (length - g["length_standardisation"]["mean"]) / g["length_standardisation"]["scale"]
+        dens = [w * math.exp(-0.5 * ((ell - c["length_mean"]) / c["length_scale"]) ** 2) / c["length_scale"]
+                for w, c in zip(weights, iv["components"])]
+        weights = [v / sum(dens) for v in dens]
+        np.testing.assert_allclose(weights, case["weights"], rtol=0, atol=1e-12)
     rng = Xoshiro128(case["seed"])
     u = rng.uniform()
     c, k = 0.0, len(iv["components"]) - 1
-    for i, comp in enumerate(iv["components"]):
-        c += comp["weight"]
+    for i, w in enumerate(weights):
+        c += w
         if u < c:
             k = i
             break
@@ -97,6 +112,9 @@ def _sample_by_hand(g: dict, case: dict) -> str:
     D = g["beta_dim"]
     covariance = g.get("covariance", "full")  # format 1 had full factors only
     mean = np.frombuffer(base64.b64decode(iv["components"][k]["mean"]), dt).astype(float)
+    if by_length and covariance == "full":  # the conditional mean shifts along the slope
+        slope = np.frombuffer(base64.b64decode(iv["components"][k]["slope"]), dt).astype(float)
+        mean = mean + slope * (ell - iv["components"][k]["length_mean"])
     eps = rng.normals(D)
     beta = []
     if covariance == "diag":

@@ -88,7 +88,8 @@ def gmm_format_vectors() -> dict:
     for name, data in files.items():
         for length, seed in ((30, 0), (65, 7), (120, 4294967295), (90, 12345), (20, 3), (44, 99)):
             s = sample_code(data, length, seed, warn=False)
-            cases.append({"file": name, "length": length, "seed": seed, "interval": s.interval,
+            cases.append({"file": name, "length": length, "clamped_length": s.length, "seed": seed,
+                          "interval": s.interval,
                           "component": s.component, "u": s.u, "weights": [float(v) for v in s.weights],
                           "beta": [float(v) for v in s.beta], "code": [float(v) for v in s.code]})
     return {"format_version": 2,
