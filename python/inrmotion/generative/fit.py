@@ -31,7 +31,10 @@ from inrmotion.generative.intervals import fit_intervals
 # bites for --covariance full, where it allows 6 components per 3-interval action, the model ≤ 15 MB.
 SHIPPED_COVARIANCE = "diag"
 SHIPPED_ACTION_BYTES = 410_000
-SHIPPED_CONDITIONING = "intervals"
+# One (β, length) GMM per action, length weight 8 (docs/evaluation.md, "Quality bar"): on default-mlp it
+# completed the short get-ups and backflips like narrow intervals did, at FID 0.069 / accuracy 0.956 where
+# narrow intervals (d_min 10, 3 sequences) gave 0.17 / 0.89 (5 replications each).
+SHIPPED_CONDITIONING = "length"
 
 
 @dataclass
@@ -50,7 +53,7 @@ class FitConfig:
     conditioning: str = "intervals"
     # "length": ℓ = (L − mean L) / (std L / length_weight); > 1 makes the length weigh more in the mixture's
     # clustering against the D coordinates of β
-    length_weight: float = 1.0
+    length_weight: float = 8.0
     gmm: GMMConfig = field(default_factory=GMMConfig)
 
     @property

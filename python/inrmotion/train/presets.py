@@ -56,9 +56,7 @@ def _default_mlp() -> TrainConfig:
     # Frames are decoded independently, so per-frame errors jitter: at 0 the reconstructions had 1.8× the
     # real jerk, at 100 1.07× (docs/training.md, "Velocity loss")
     cfg.loss.velocity = 100.0
-    # Feet that stand in the real motion stand in the reconstruction: reconstructed foot skating was 0.82 m/s
-    # against 0.43 m/s real with the velocity term alone (docs/training.md, "Foot contact")
-    cfg.loss.contact = 300.0
+    # loss.contact stays 0: at 300 the reconstruction error doubled (docs/training.md, "Foot-contact term")
     # 1 thread: 2 threads were faster on idle cores (0.86 vs 1.31 s/epoch) but a second process made a
     # 2-thread epoch 10–20× slower (spin-waiting BLAS threads); both decoders now train side by side
     cfg.threads = 1
@@ -84,7 +82,6 @@ def _default_transformer() -> TrainConfig:
     # KL 5e-4 raised the generated jerk 1.17× → 1.26×; the velocity loss (free on C-N crops: the pairs are
     # neighbouring columns) brought it to 0.84× at 30 (0.78× at 100, smoother than real) (docs/training.md)
     cfg.loss.velocity = 30.0
-    cfg.loss.contact = 100.0  # see default-mlp; a third of its weight, as the velocity term
     cfg.threads = 1  # as default-mlp
     return cfg
 
