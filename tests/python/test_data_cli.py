@@ -26,4 +26,9 @@ def test_preview_writes_a_contact_sheet(tmp_path, capsys):
     assert img.shape[0] > img.shape[1] and img.shape[0] >= rows * 100  # one row per action
     assert np.unique(img.reshape(-1, img.shape[-1]), axis=0).shape[0] > 10  # something was drawn
     assert not list(tmp_path.glob("tmp*"))  # the atomic write left no temporary file
-    assert cli_main(["data", "preview", "--out", str(tmp_path / "sheet.jpg")]) == 2
+    capsys.readouterr()
+    jpg = tmp_path / "sheet.jpg"
+    assert cli_main(["data", "preview", "--out", str(jpg)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"inrmotion data: error: {jpg}: the contact sheet is written as PNG; give a path ending in .png\n"
+    assert not jpg.exists()

@@ -132,7 +132,7 @@ def test_reexport_replaces_the_folder_atomically(exported, tmp_path):
     target = tmp_path / "m"
     shutil.copytree(out, target)
     (target / "stale.txt").write_text("from an older export")
-    with pytest.raises(RuntimeError):
+    with pytest.raises(RuntimeError, match=r"^export failed half-way$"):  # the export's own error, not staging's
         with staged_folder(target) as tmp:
             (tmp / "half.json").write_text("{")
             raise RuntimeError("export failed half-way")

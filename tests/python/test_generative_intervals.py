@@ -1,5 +1,7 @@
 """Algorithm 1 (greedy length intervals) and the interval choice of docs/sampling.md §4.1."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -75,10 +77,12 @@ def test_too_few_representations_give_one_interval_and_bad_parameters_raise():
     ivs = fit_intervals([40, 50, 60], d_min=10, p_min=100, d_overlap=0)
     assert [(iv.start, iv.end, iv.population) for iv in ivs] == [(40, 60, 3)]
     assert fit_intervals([64, 64], 10, 1, 0)[0].contains(64)
-    for kwargs in ({"d_min": 5, "p_min": 1, "d_overlap": 6}, {"d_min": 5, "p_min": 0, "d_overlap": 0}):
-        with pytest.raises(ValueError):
+    for kwargs, rule in (({"d_min": 5, "p_min": 1, "d_overlap": 6}, "0 <= d_overlap <= d_min"),
+                         ({"d_min": 5, "p_min": 0, "d_overlap": 0}, "p_min >= 1")):
+        got = ", ".join(f"{k}={v}" for k, v in kwargs.items())
+        with pytest.raises(ValueError, match=rf"^fit_intervals: need .*{re.escape(rule)}.*; got {got}$"):
             fit_intervals([30, 40], **kwargs)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^fit_intervals: no training lengths$"):
         fit_intervals([], 5, 1, 0)
 
 
@@ -90,6 +94,6 @@ def test_select_interval_nearest_midpoint_ties_to_lower_and_clamping():
     assert select_interval(spans, 56) == 1
     assert select_interval(spans, 75) == 1  # 65 vs 110
     assert select_interval(spans, 150) == 2
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^length 151 is inside no interval$"):
         select_interval(spans, 151)
     assert clamp_length(spans, 10) == 30 and clamp_length(spans, 400) == 150 and clamp_length(spans, 99) == 99

@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -59,7 +60,7 @@ def test_uniform_range_and_seed_validation():
     u = np.array([g.uniform() for _ in range(5000)])
     assert u.min() >= 0 and u.max() < 1 and abs(u.mean() - 0.5) < 0.02
     for bad in (-1, 2**32, 1.5):
-        with pytest.raises(ValueError):
+        with pytest.raises(ValueError, match=rf"^seed must be an integer in \[0, 2\^32 - 1\], got {re.escape(repr(bad))}$"):
             Xoshiro128(bad)
 
 
