@@ -1,5 +1,5 @@
 // Side by side: presets, one shared clock across panels, and the gallery of every action.
-import { afterRegeneration, appUrl, canvasPixels, expect, manifestOf, panelRects, panels, pixelDiff, test, waitReady } from './fixtures';
+import { afterRegeneration, appUrl, canvasPixels, expect, framesDrawn, manifestOf, panelRects, panels, pixelDiff, test, waitReady } from './fixtures';
 
 test('the Fig. 4 preset shows 3 synchronised panels', async ({ page }) => {
   await page.goto(appUrl());
@@ -27,16 +27,16 @@ test('the Fig. 4 preset shows 3 synchronised panels', async ({ page }) => {
   await page.keyboard.press('Home'); // frame 0, where every panel (even the 40-frame one) still moves
   const rects = await panelRects(page);
   const shots = async () => Promise.all(rects.map((r) => canvasPixels(page, r)));
-  await page.waitForTimeout(150);
+  await framesDrawn(page);
   const before = await shots();
   for (const s of before) expect(s.ink, 'every panel draws a skeleton').toBeGreaterThan(5);
   const STEPS = 4;
   for (let i = 0; i < STEPS; i++) await page.getByRole('button', { name: 'Next frame' }).click();
-  await page.waitForTimeout(150);
+  await framesDrawn(page);
   const stepped = await shots();
   stepped.forEach((s, i) => expect(pixelDiff(before[i]!.data, s.data), `panel ${i} moved`).toBeGreaterThan(0));
   for (let i = 0; i < STEPS; i++) await page.getByRole('button', { name: 'Previous frame' }).click();
-  await page.waitForTimeout(150);
+  await framesDrawn(page);
   const back = await shots();
   back.forEach((s, i) => expect(pixelDiff(before[i]!.data, s.data), `panel ${i} back in step`).toBe(0));
 });

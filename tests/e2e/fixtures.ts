@@ -52,6 +52,15 @@ export async function afterRegeneration(page: Page, action: () => Promise<unknow
   await page.waitForFunction((n) => window.inrMotion!.generations > n, before, { timeout: 30_000 });
 }
 
+/**
+ * Waits until the app's animation loop has completed `n` more frames, counted by the probe's frame record
+ * (resetFrameTimes / frameTimes), so whatever changed before this call is on the canvas. No wall-clock sleep.
+ */
+export async function framesDrawn(page: Page, n = 2): Promise<void> {
+  await page.evaluate(() => window.inrMotion!.resetFrameTimes());
+  await page.waitForFunction((k) => window.inrMotion!.frameTimes().length >= k, n, { timeout: 10_000 });
+}
+
 export const panels = (page: Page) => page.evaluate(() => window.inrMotion!.panels) as Promise<ProbePanel[]>;
 export const manifestOf = (page: Page) =>
   page.evaluate(async (url) => (await fetch(url)).json(), `models/${MODEL ?? 'default'}/manifest.json`) as Promise<{

@@ -1,5 +1,5 @@
 // The page loads, a motion plays (real pixels change), and playback answers the buttons and the keyboard.
-import { appUrl, canvasPixels, expect, panels, pixelDiff, test, waitReady } from './fixtures';
+import { appUrl, canvasPixels, expect, framesDrawn, panels, pixelDiff, test, waitReady } from './fixtures';
 
 test('the page loads and a motion plays', async ({ page }) => {
   await page.goto(appUrl());
@@ -11,9 +11,9 @@ test('the page loads and a motion plays', async ({ page }) => {
 
   const a = await canvasPixels(page);
   expect(a.ink, 'a skeleton is drawn').toBeGreaterThan(20);
-  await page.waitForTimeout(700);
-  const b = await canvasPixels(page);
-  expect(pixelDiff(a.data, b.data), 'the canvas changes while playing').toBeGreaterThan(10);
+  await expect
+    .poll(async () => pixelDiff(a.data, (await canvasPixels(page)).data), { message: 'the canvas changes while playing', timeout: 10_000 })
+    .toBeGreaterThan(10);
   await expect(page.locator('#perf')).toContainText(/ms/);
 
   // The canvas follows the window size and keeps drawing.
@@ -21,7 +21,7 @@ test('the page loads and a motion plays', async ({ page }) => {
   const wide = await width();
   await page.setViewportSize({ width: 900, height: 700 });
   await expect.poll(width).toBeLessThan(wide);
-  await page.waitForTimeout(200);
+  await framesDrawn(page);
   expect((await canvasPixels(page)).ink).toBeGreaterThan(20);
 });
 
@@ -31,7 +31,7 @@ test('pause, step and scrub move the shared clock by whole frames', async ({ pag
   await page.getByRole('button', { name: 'Pause' }).click();
   await expect(page.getByRole('button', { name: 'Play' })).toBeVisible();
   const t0 = await page.evaluate(() => window.inrMotion!.time);
-  await page.waitForTimeout(300);
+  await framesDrawn(page, 10); // the loop keeps ticking, the paused clock does not move
   expect(await page.evaluate(() => window.inrMotion!.time)).toBe(t0);
 
   const frozen = await canvasPixels(page);
@@ -40,7 +40,7 @@ test('pause, step and scrub move the shared clock by whole frames', async ({ pag
   const fps = (await panels(page))[0]!.fps;
   const t1 = await page.evaluate(() => window.inrMotion!.time);
   expect(Math.round(t1 * fps)).toBe(Math.round(t0 * fps) + 2);
-  await page.waitForTimeout(100);
+  await framesDrawn(page);
   expect(pixelDiff(frozen.data, (await canvasPixels(page)).data)).toBeGreaterThan(0);
 
   await page.getByRole('button', { name: 'Previous frame' }).click();

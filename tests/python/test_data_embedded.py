@@ -1,7 +1,6 @@
 """The embedded DeepMimic dataset: determinism, counts, length spread, canonical frame, seams, augmentations."""
 
 import re
-import time
 
 import numpy as np
 import pytest
@@ -15,10 +14,7 @@ from inrmotion.data.embedded import CLASSES, CLIP_DIR, FPS, build_deepmimic_data
 
 @pytest.fixture(scope="module")
 def ds():
-    start = time.perf_counter()
-    d = build_deepmimic_dataset(seed=0)
-    d.build_seconds = time.perf_counter() - start
-    return d
+    return build_deepmimic_dataset(seed=0)
 
 
 def test_same_seed_is_byte_identical_and_another_seed_differs(ds):
@@ -45,7 +41,7 @@ def test_counts_and_length_spread(ds):
         La = L[y == a]
         assert len(La) >= 30, name
         assert La.max() >= 2 * La.min(), f"{name}: lengths {La.min()}-{La.max()}"
-    assert ds.build_seconds < 20  # "seconds" on a loaded 2-core machine; ~2 s when idle
+    # The build time (~2 s idle, docs/dataset.md) is a benchmark's figure, not a test's: no wall clock here.
 
 
 def test_sequences_are_canonical_and_rigid(ds):

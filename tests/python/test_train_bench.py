@@ -1,7 +1,11 @@
 """The benchmark's FLOP accounting (the timings themselves are a benchmark, not a test)."""
 
+import types
+
+import pytest
 import torch
 
+from inrmotion.train import bench
 from inrmotion.train.bench import _a4_iteration, _flops, matmul_peak
 from inrmotion.train.presets import get_preset
 
@@ -18,6 +22,14 @@ def test_a4_mlp_iteration_flops_match_the_layer_sizes():
     assert _flops(step) == forward + backward
 
 
-def test_matmul_peak_reports_best_and_median():
+def test_matmul_peak_reports_best_and_median(monkeypatch):
+    """The arithmetic on a fake clock (a real clock makes it a benchmark: inrmotion bench train,
+    docs/performance.md): the median and the best of the timed repeats, warm-up calls untimed."""
+    durations = [0.004, 0.002, 0.003, 0.009, 0.001]  # median 0.003 ≠ mean
+    ticks = iter([t for i, d in enumerate(durations) for t in (10.0 * i, 10.0 * i + d)])
+    monkeypatch.setattr(bench, "time", types.SimpleNamespace(perf_counter=lambda: next(ticks)))
     p = matmul_peak(n=128, repeats=5)
-    assert p["gflops"] >= p["median_gflops"] > 0
+    assert next(ticks, None) is None, "every repeat timed once"
+    flop = 2 * 128**3
+    assert p == {"n": 128, "median_s": pytest.approx(0.003), "median_gflops": pytest.approx(flop / 0.003 / 1e9),
+                 "gflops": pytest.approx(flop / 0.001 / 1e9)}
