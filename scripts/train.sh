@@ -24,14 +24,25 @@ VECTORS="${INRMOTION_VECTORS_OUT:-tests/vectors}"
 log() { printf '[train] %s\n' "$*"; }
 export PYTHONHASHSEED=0
 
+# Both presets train side by side, 1 thread each (docs/training.md, "Reproducibility"): about 12 + 54 min of
+# work in ~55 min on 2 idle cores. Epoch-true, so the result does not depend on the machine's load.
+pids=()
 for preset in default-mlp default-transformer; do
   run="$RUNS/$preset"
   if [ "$skip_train" = 1 ] && [ -f "$run/checkpoint.pt" ]; then
     log "reusing $run (--skip-train)"
   else
-    log "training $preset -> $run (the preset's time budget applies)"
-    "$PY" -m inrmotion train --preset "$preset" --out "$run" --no-progress
+    log "training $preset -> $run (log: $run.log)"
+    mkdir -p "$RUNS"
+    "$PY" -m inrmotion train --preset "$preset" --out "$run" --no-progress > "$run.log" 2>&1 &
+    pids+=($!)
   fi
+done
+for pid in "${pids[@]}"; do
+  wait "$pid" || { log "a training run failed: see $RUNS/default-*.log"; exit 1; }
+done
+for preset in default-mlp default-transformer; do
+  run="$RUNS/$preset"
   log "fitting GMMs -> $run/gmm/ (log: $run/gmm/fit_log.json)"
   "$PY" -m inrmotion fit --run "$run"
 done
