@@ -79,7 +79,8 @@ def sampling_vectors(model: Path, manifest: dict) -> dict:
             fk = fk_from_motion(skeleton, motion[:FIRST_FRAMES])
             cases.append({"decoder": dec["id"], "action": action, "length": length, "seed": seed,
                           "clamped_length": s.length, "interval": s.interval, "component": s.component,
-                          "u": s.u, "epsilon_first": _floats(s.epsilon[:8]), "beta": _floats(s.beta),
+                          "u": s.u, "weights": _floats(s.weights), "epsilon_first": _floats(s.epsilon[:8]),
+                          "beta": _floats(s.beta),
                           "code": _floats(s.code), "motion_first_frames": _floats(motion[:FIRST_FRAMES]),
                           "joints_first_frames": _floats(fk["joints"])})
     return {"format_version": 1, "model": manifest["name"],
