@@ -112,7 +112,7 @@ def _sample_by_hand(g: dict, case: dict) -> str:
     D = g["beta_dim"]
     covariance = g.get("covariance", "full")  # format 1 had full factors only
     mean = np.frombuffer(base64.b64decode(iv["components"][k]["mean"]), dt).astype(float)
-    if by_length and covariance == "full":  # the conditional mean shifts along the slope
+    if by_length and "slope" in iv["components"][k]:  # the conditional mean shifts along the slope
         slope = np.frombuffer(base64.b64decode(iv["components"][k]["slope"]), dt).astype(float)
         mean = mean + slope * (ell - iv["components"][k]["length_mean"])
     eps = rng.normals(D)

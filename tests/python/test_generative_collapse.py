@@ -86,3 +86,14 @@ def test_conditional_weights_follow_the_length():
     short, long_ = conditional_weights(iv, -1.0), conditional_weights(iv, 1.0)
     assert short[0] > 0.99 and long_[1] > 0.99 and short[2] == long_[2] == 0.0
     np.testing.assert_allclose(conditional_weights(iv, 0.0)[:2], [0.5, 0.5])
+
+
+def test_diagonal_length_gmm_regresses_beta_on_the_length():
+    """A diagonal (β, ℓ) fit still moves β with the length inside a component (no prefix-of-a-longer-motion
+    codes): the slope and the residual scales come from a responsibility-weighted regression."""
+    rng = np.random.default_rng(4)
+    ell = rng.uniform(-1.5, 1.5, 4000)
+    beta = np.stack([2.0 * ell, -ell], axis=1) + 0.1 * rng.standard_normal((4000, 2))
+    fit = fit_length_gmm(beta, ell, GMMConfig(max_components=1, covariance="diag"), seed=0)
+    np.testing.assert_allclose(fit.slopes[0], [2.0, -1.0], atol=0.02)
+    np.testing.assert_allclose(np.diag(fit.covariances[0]), [0.01, 0.01], rtol=0.15)

@@ -231,16 +231,29 @@ def fit_length_gmm(x: np.ndarray, lengths: np.ndarray, config: GMMConfig = GMMCo
     """The continuous alternative to intervals: one GMM over (β, ℓ) with ℓ the standardised length of each
     representation's sequence (x [N, D], lengths [N] standardised). Returned as β's distribution given ℓ
     per component (exact Gaussian conditioning, docs/sampling.md §4b): weight w_k, the length's N(μ_ℓk, σ_ℓk²),
-    β | ℓ, k ~ N(μ_βk + b_k (ℓ − μ_ℓk), Σ_ββ − Σ_βℓ Σ_ℓβ / σ_ℓk²) with b_k = Σ_βℓ / σ_ℓk²."""
+    β | ℓ, k ~ N(μ_βk + b_k (ℓ − μ_ℓk), Σ_ββ − Σ_βℓ Σ_ℓβ / σ_ℓk²) with b_k = Σ_βℓ / σ_ℓk² (full); a diagonal
+    fit gets b_k and diagonal residual variances from a responsibility-weighted regression of β on ℓ."""
     x = np.asarray(x, dtype=np.float64)
     d = x.shape[1]
     xl = np.concatenate([x, np.asarray(lengths, np.float64).reshape(-1, 1)], axis=1)
     gm, test, attempts, collapsed = _search(xl, config, seed, sequences, beta_dim=d)
     m = len(gm.weights_)
     if config.covariance == "diag":
+        # A diagonal (β, ℓ) mixture would make β independent of the length within a component: requests of
+        # two lengths that pick the same component (and seed) would decode the same code, one the prefix of
+        # the other. So each component also regresses β on ℓ with its responsibilities (a mixture of linear
+        # regressions): β | ℓ, k ~ N(μ_βk + b_k (ℓ − μ_ℓk), diag(residual variances)).
         var = np.asarray(gm.covariances_, np.float64)  # [M, D + 1]
-        cond = np.stack([np.diag(v[:d]) for v in var])
-        length_var, slopes = var[:, d], np.zeros((m, d))
+        length_var = var[:, d]
+        resp = gm.predict_proba(xl)  # [N, M]
+        slopes, residual = np.zeros((m, d)), np.zeros((m, d))
+        for k in range(m):
+            r, dl = resp[:, k], xl[:, d] - gm.means_[k, d]
+            rl = r * dl
+            slopes[k] = rl @ (x - gm.means_[k, :d]) / max(float(rl @ dl), 1e-300)
+            res = x - gm.means_[k, :d] - dl[:, None] * slopes[k]
+            residual[k] = (r @ res ** 2) / max(float(r.sum()), 1e-300) + config.reg_covar
+        cond = np.stack([np.diag(v) for v in residual])
     else:
         cov = np.asarray(gm.covariances_, np.float64)  # [M, D + 1, D + 1]
         length_var = cov[:, d, d]

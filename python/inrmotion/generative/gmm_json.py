@@ -120,7 +120,7 @@ def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits:
             if conditioning == "length":
                 component["length_mean"] = float(fit.length_means[k])
                 component["length_scale"] = float(fit.length_scales[k])
-                if covariance == "full":
+                if covariance == "full" or np.any(fit.slopes[k] != 0):  # optional in diagonal files
                     component["slope"] = encode_array(fit.slopes[k], dtype)
             components.append(component)
         intervals.append({"start": int(start), "end": int(end), "components": components,
@@ -258,7 +258,7 @@ def _length_fields(comps: list, covariance: str, dtype: str, d: int, where: str,
             bad(f"intervals[0].components[{k}].length_mean/length_scale", "must be finite numbers with scale > 0")
         means.append(float(mean))
         scales.append(float(scale))
-        if covariance == "full":
+        if covariance == "full" or "slope" in c:  # required in full files, optional in diagonal ones
             slope = decode_array(c.get("slope", ""), dtype, d, f"{where}.components[{k}].slope")
             if not np.all(np.isfinite(slope)):
                 bad(f"intervals[0].components[{k}].slope", "holds non-finite values")

@@ -90,7 +90,8 @@ export function decodeGmm(g: GmmFile, file: string): ActionGmm {
       if (lengthScale === undefined || !(Number.isFinite(lengthScale) && lengthScale > 0)) {
         throw new ArtifactError(file, `${where}.length_scale: must be a finite number > 0 (conditioning "length")`);
       }
-      const slope = diag ? null : decodeField(file, `${where}.slope`, c.slope ?? '', g.dtype, D, 'beta_dim');
+      // required in full files, optional in diagonal ones (absent: b = 0)
+      const slope = diag && c.slope === undefined ? null : decodeField(file, `${where}.slope`, c.slope ?? '', g.dtype, D, 'beta_dim');
       return { weight: c.weight, mean, factor, lengthMean, lengthScale, slope };
     }),
   }));

@@ -81,7 +81,7 @@ export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number
   const { factor, slope } = comps[component]!;
   let mean = comps[component]!.mean;
   if (st && slope) {
-    // §4b step 4: m_i = μ_i + b_i·d with d = ℓ − μ_ℓk (a "diag" file has no slope: b = 0, m = μ).
+    // §4b step 4: m_i = μ_i + b_i·d with d = ℓ − μ_ℓk (a "diag" file without slope: b = 0, m = μ).
     const d = ell - comps[component]!.lengthMean;
     const m = new Float64Array(D);
     for (let i = 0; i < D; i++) m[i] = mean[i]! + slope[i]! * d;
