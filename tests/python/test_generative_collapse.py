@@ -69,15 +69,19 @@ def test_fit_search_lowers_components_until_none_replays_a_sequence():
     assert fit.sequences == 6
 
 
-def test_length_gmm_recovers_the_slope_and_conditions_exactly():
+@pytest.mark.parametrize("covariance", ["full", "diag"])
+def test_length_gmm_recovers_the_slope_and_conditions_exactly(covariance):
+    """Full fits condition the joint Gaussian; diagonal ones regress β on ℓ with the responsibilities: either
+    way β moves with the length inside a component (no prefix-of-a-longer-motion codes)."""
     rng = np.random.default_rng(3)
     ell = rng.uniform(-1.5, 1.5, 4000)
     beta = np.stack([2.0 * ell, -ell], axis=1) + 0.1 * rng.standard_normal((4000, 2))
-    fit = fit_length_gmm(beta, ell, GMMConfig(max_components=1, covariance="full"), seed=0)
+    fit = fit_length_gmm(beta, ell, GMMConfig(max_components=1, covariance=covariance), seed=0)
     np.testing.assert_allclose(fit.slopes[0], [2.0, -1.0], atol=0.02)
     # conditional covariance = the residual noise, not the spread along the length
     np.testing.assert_allclose(np.diag(fit.covariances[0]), [0.01, 0.01], rtol=0.15)
-    assert fit.length_scales[0] == pytest.approx(np.std(ell), rel=0.02)
+    if covariance == "full":
+        assert fit.length_scales[0] == pytest.approx(np.std(ell), rel=0.02)
 
 
 def test_conditional_weights_follow_the_length():
@@ -87,13 +91,3 @@ def test_conditional_weights_follow_the_length():
     assert short[0] > 0.99 and long_[1] > 0.99 and short[2] == long_[2] == 0.0
     np.testing.assert_allclose(conditional_weights(iv, 0.0)[:2], [0.5, 0.5])
 
-
-def test_diagonal_length_gmm_regresses_beta_on_the_length():
-    """A diagonal (β, ℓ) fit still moves β with the length inside a component (no prefix-of-a-longer-motion
-    codes): the slope and the residual scales come from a responsibility-weighted regression."""
-    rng = np.random.default_rng(4)
-    ell = rng.uniform(-1.5, 1.5, 4000)
-    beta = np.stack([2.0 * ell, -ell], axis=1) + 0.1 * rng.standard_normal((4000, 2))
-    fit = fit_length_gmm(beta, ell, GMMConfig(max_components=1, covariance="diag"), seed=0)
-    np.testing.assert_allclose(fit.slopes[0], [2.0, -1.0], atol=0.02)
-    np.testing.assert_allclose(np.diag(fit.covariances[0]), [0.01, 0.01], rtol=0.15)

@@ -19,7 +19,7 @@ Every metric is reported as mean ± 1.96·std/√R.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -114,6 +114,19 @@ class _WholeMotion:
                                                    self.labels)
 
 
+@dataclass
+class _SampledRow:
+    """What a row sampled anew in every replication (generated, replay) collects, one entry per replication."""
+    rows: list = field(default_factory=list)
+    buckets: list = field(default_factory=list)
+    per_action: list = field(default_factory=list)
+    motion: list = field(default_factory=list)
+    measures: list = field(default_factory=list)  # completeness inputs
+    fids: list = field(default_factory=list)
+    novelty: list = field(default_factory=list)
+    flags: set = field(default_factory=set)
+
+
 def _per_action_accuracy(logits, labels, names) -> dict:
     return {names[a]: float((logits.argmax(1)[labels == a] == a).mean()) for a in np.unique(labels)}
 
@@ -135,9 +148,8 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
     frames = recognizer.num_frames
     recon = reconstructed_motion_set(run, cfg.decode_batch)
     recon_rows, recon_buckets = [], []
-    real_rows, gen_rows, real_buckets, gen_buckets, gen_motion, gen_per_action = [], [], [], [], [], []
-    rep_rows, rep_buckets, rep_motion, rep_per_action = [], [], [], []
-    flags_seen = {"real": set(), "generated": set(), "replay": set()}
+    real_rows, real_buckets, real_flags = [], [], set()
+    sampled = {"generated": _SampledRow(), "replay": _SampledRow()}
     # Completeness and novelty: the real / reconstructed parts once, the sampled rows per replication.
     whole = _WholeMotion(real, recognizer)
     ref = NV.TrainingReference(real.joints, labels, recon.joints,
@@ -145,9 +157,25 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
     recon_measures, recon_fids = whole.row(recon)
     recon_nov = NV.row_novelty(ref.nearest(recon.joints, labels), labels, ref, ds.action_names)
     floor = recon_nov[0]["ratio"]
-    complete = {"generated": ([], []), "replay": ([], [])}
-    novel = {"generated": [], "replay": []}
     clamped = 0
+
+    def score(key: str, ms: MotionSet, r: int, window_stream: int, row_stream: int) -> None:
+        """Feature row, buckets, per-action accuracy, motion metrics, completeness and novelty of one
+        replication's sampled set; ``*_stream``: the replication's random streams for windows and the row."""
+        out = sampled[key]
+        f, lg = recognizer.features(windows(ms.joints, np.random.default_rng([cfg.seed, r, window_stream]), frames))
+        row, flags = _feature_row(f, lg, labels, fb, np.random.default_rng([cfg.seed, r, row_stream]), cfg)
+        out.rows.append(row)
+        out.flags.update(k for k, v in flags.items() if v)
+        out.buckets.append(MM.bucket_accuracy(lg.argmax(1) == labels, lengths, labels, ranges))
+        out.per_action.append(_per_action_accuracy(lg, labels, ds.action_names))
+        out.motion.append(motion_row(ms, ds.skeleton, ds.fps, cfg.contact_height))
+        measures, fids = whole.row(ms)
+        out.measures.append(measures)
+        out.fids.append(fids)
+        out.novelty.append(NV.row_novelty(ref.nearest(ms.joints, ms.labels), ms.labels, ref, ds.action_names,
+                                          floor_ratio=floor))
+
     for r in range(cfg.replications):
         t_rep = time.perf_counter()
         win_a = windows(real.joints, np.random.default_rng([cfg.seed, r, 1]), frames)
@@ -157,7 +185,7 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
         row, flags = _feature_row(fa, la, labels, fb, np.random.default_rng([cfg.seed, r, 4]), cfg,
                                   exclude=np.arange(n))
         real_rows.append(row)
-        flags_seen["real"].update(k for k, v in flags.items() if v)
+        real_flags.update(k for k, v in flags.items() if v)
         real_buckets.append(MM.bucket_accuracy(la.argmax(1) == labels, lengths, labels, ranges))
 
         fr, lr = recognizer.features(windows(recon.joints, np.random.default_rng([cfg.seed, r, 6]), frames))
@@ -168,34 +196,16 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
         seeds = (cfg.seed + r * n + np.arange(n, dtype=np.int64)) & 0xFFFFFFFF
         gen = generated_motion_set(run, gmms, labels, lengths, seeds, cfg.decode_batch)
         clamped += int((gen.lengths != lengths).sum())
-        fg, lg = recognizer.features(windows(gen.joints, np.random.default_rng([cfg.seed, r, 3]), frames))
-        row, flags = _feature_row(fg, lg, labels, fb, np.random.default_rng([cfg.seed, r, 5]), cfg)
-        gen_rows.append(row)
-        flags_seen["generated"].update(k for k, v in flags.items() if v)
-        gen_buckets.append(MM.bucket_accuracy(lg.argmax(1) == labels, lengths, labels, ranges))
-        gen_per_action.append(_per_action_accuracy(lg, labels, ds.action_names))
-        gen_motion.append(motion_row(gen, ds.skeleton, ds.fps, cfg.contact_height))
-
+        score("generated", gen, r, window_stream=3, row_stream=5)
         rep = replay_motion_set(run, np.random.default_rng([cfg.seed, r, 8]), cfg.decode_batch)
-        fp, lp = recognizer.features(windows(rep.joints, np.random.default_rng([cfg.seed, r, 9]), frames))
-        rep_row, flags = _feature_row(fp, lp, labels, fb, np.random.default_rng([cfg.seed, r, 10]), cfg)
-        rep_rows.append(rep_row)
-        flags_seen["replay"].update(k for k, v in flags.items() if v)
-        rep_buckets.append(MM.bucket_accuracy(lp.argmax(1) == labels, lengths, labels, ranges))
-        rep_per_action.append(_per_action_accuracy(lp, labels, ds.action_names))
-        rep_motion.append(motion_row(rep, ds.skeleton, ds.fps, cfg.contact_height))
-
-        for key, ms in (("generated", gen), ("replay", rep)):
-            measures, fids = whole.row(ms)
-            complete[key][0].append(measures)
-            complete[key][1].append(fids)
-            novel[key].append(NV.row_novelty(ref.nearest(ms.joints, ms.labels), ms.labels, ref, ds.action_names,
-                                             floor_ratio=floor))
-        log(f"replication {r + 1}/{cfg.replications}: generated FID {row['fid']:.3f}, accuracy "
-            f"{row['accuracy']:.3f} (real FID {real_rows[-1]['fid']:.3f}); {time.perf_counter() - t_rep:.1f} s")
+        score("replay", rep, r, window_stream=9, row_stream=10)
+        g = sampled["generated"].rows[-1]
+        log(f"replication {r + 1}/{cfg.replications}: generated FID {g['fid']:.3f}, accuracy "
+            f"{g['accuracy']:.3f} (real FID {real_rows[-1]['fid']:.3f}); {time.perf_counter() - t_rep:.1f} s")
     if clamped:
         warnings_out.append(f"{clamped} generated motions had a real length outside the GMM intervals and were "
                             "clamped into the trained range")
+    flags_seen = {"real": real_flags, **{key: out.flags for key, out in sampled.items()}}
     for kind, flags in flags_seen.items():
         if flags:
             warnings_out.append(f"{kind} row used documented small-set fallbacks: {sorted(flags)}")
@@ -206,11 +216,11 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
                     "reconstructed": PG.completeness(whole.measures, [recon_measures], labels, lengths, names,
                                                      [recon_fids])}
     completeness["real"]["reference"] = True  # the real medians against themselves: passes by construction
-    for key, (measures, fids) in complete.items():
-        completeness[key] = PG.completeness(whole.measures, measures, labels, lengths, names, fids)
     novelty = {"real": NV.real_novelty(ref, names), "reconstructed": NV.summarise_rows([recon_nov])}
-    for key, rows in novel.items():
-        novelty[key] = NV.summarise_rows(rows)
+    for key, out in sampled.items():
+        completeness[key] = PG.completeness(whole.measures, out.measures, labels, lengths, names, out.fids)
+        novelty[key] = NV.summarise_rows(out.novelty)
+    gen, rep = sampled["generated"], sampled["replay"]
     if fit_log is None:
         fit_log = NV.read_fit_log(getattr(run, "path", None))
     return {
@@ -228,15 +238,15 @@ def evaluate(run, gmms: dict, recognizer: Recognizer, cfg: EvalConfig | None = N
                      "generation": "one motion per real sequence: its action and length; seed = seed + r*N + i",
                      "replay": "one draw beta ~ N(mu_i, sigma_i^2) per real sequence per replication, rng [seed, r, 8]"},
         "rows": {"real": _summarise(real_rows), "reconstructed": _summarise(recon_rows),
-                 "generated": _summarise(gen_rows), "replay": _summarise(rep_rows)},
+                 "generated": _summarise(gen.rows), "replay": _summarise(rep.rows)},
         "length_buckets": {"real": _summarise_buckets(real_buckets),
                            "reconstructed": _summarise_buckets(recon_buckets),
-                           "generated": _summarise_buckets(gen_buckets),
-                           "replay": _summarise_buckets(rep_buckets)},
-        "accuracy_per_action": {"generated": _summarise(gen_per_action), "replay": _summarise(rep_per_action)},
+                           "generated": _summarise_buckets(gen.buckets),
+                           "replay": _summarise_buckets(rep.buckets)},
+        "accuracy_per_action": {"generated": _summarise(gen.per_action), "replay": _summarise(rep.per_action)},
         "motion": {"real": {k: {"mean": v, "ci95": 0.0} for k, v in real_motion.items()},
                    "reconstructed": {k: {"mean": v, "ci95": 0.0} for k, v in recon_motion.items()},
-                   "generated": _summarise(gen_motion), "replay": _summarise(rep_motion)},
+                   "generated": _summarise(gen.motion), "replay": _summarise(rep.motion)},
         "completeness": completeness,
         "completeness_rule": {"bucket_width": PG.BUCKET_WIDTH, "bucket_min_sequences": PG.BUCKET_MIN_SEQUENCES,
                               "relative_tolerance": PG.RELATIVE_TOLERANCE, "near_zero_floor": PG.NEAR_ZERO_FLOOR,

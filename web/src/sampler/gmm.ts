@@ -18,7 +18,7 @@ export interface GmmComponent {
   /** Length-conditional files (docs/sampling.md §4b) only, else NaN: μ_ℓk and σ_ℓk of the standardised length. */
   lengthMean: number;
   lengthScale: number;
-  /** b_k (beta_dim values): β's conditional mean moves by b_k·(ℓ − μ_ℓk); null in "diag" and interval files (b_k = 0). */
+  /** b_k (beta_dim values): β's conditional mean moves by b_k·(ℓ − μ_ℓk); null in interval files and diagonal files without one (b_k = 0). */
   slope: Float64Array | null;
 }
 
@@ -66,14 +66,9 @@ export function decodeGmm(g: GmmFile, file: string): ActionGmm {
   if (g.composition === 'add' && g.alpha_dim !== D) {
     throw new ArtifactError(file, `composition "add" needs alpha_dim = beta_dim, got ${g.alpha_dim} and ${D}`);
   }
-  // gmmSchema checks these; repeated here so a file that skipped the schema cannot reach the sampler.
+  // `g` passed gmmSchema: a length-conditional file has its standardisation, one interval and finite length
+  // fields on every component. What the schema cannot see is inside the base64 arrays (decodeField).
   const st = g.length_standardisation;
-  if (byLength && !(st && Number.isFinite(st.mean) && Number.isFinite(st.scale) && st.scale > 0)) {
-    throw new ArtifactError(file, 'length_standardisation: must be {mean, scale} with finite numbers and scale > 0 (conditioning "length")');
-  }
-  if (byLength && g.intervals.length !== 1) {
-    throw new ArtifactError(file, `intervals: has ${g.intervals.length} entries; a length-conditional file holds exactly one`);
-  }
   const intervals = g.intervals.map((iv, i) => ({
     start: iv.start,
     end: iv.end,
@@ -84,15 +79,9 @@ export function decodeGmm(g: GmmFile, file: string): ActionGmm {
         ? { kind: 'diag', scale: decodeField(file, `${where}.scale`, c.scale ?? '', g.dtype, D, 'beta_dim') }
         : { kind: 'full', packed: decodeField(file, `${where}.cholesky`, c.cholesky ?? '', g.dtype, packed, 'beta_dim·(beta_dim+1)/2') };
       if (!byLength) return { weight: c.weight, mean, factor, lengthMean: NaN, lengthScale: NaN, slope: null };
-      const lengthMean = c.length_mean;
-      const lengthScale = c.length_scale;
-      if (lengthMean === undefined || !Number.isFinite(lengthMean)) throw new ArtifactError(file, `${where}.length_mean: must be a finite number (conditioning "length")`);
-      if (lengthScale === undefined || !(Number.isFinite(lengthScale) && lengthScale > 0)) {
-        throw new ArtifactError(file, `${where}.length_scale: must be a finite number > 0 (conditioning "length")`);
-      }
-      // required in full files, optional in diagonal ones (absent: b = 0)
+      // slope: required in full files, optional in diagonal ones (absent: b = 0)
       const slope = diag && c.slope === undefined ? null : decodeField(file, `${where}.slope`, c.slope ?? '', g.dtype, D, 'beta_dim');
-      return { weight: c.weight, mean, factor, lengthMean, lengthScale, slope };
+      return { weight: c.weight, mean, factor, lengthMean: c.length_mean!, lengthScale: c.length_scale!, slope };
     }),
   }));
   return {
