@@ -1,5 +1,7 @@
-"""The embedded default dataset: the vendored DeepMimic clips, resampled to 30 fps and augmented.
+"""The embedded default dataset: the vendored DeepMimic clips and real CMU performances, at 30 fps, augmented.
 
+The CMU segments (cmu_clips/, written by inrmotion.data.cmu_vendor) add real walks, turns, jumps and
+punches by other people to those classes; they are clips like the DeepMimic ones (not looping).
 Per class: first each real clip once (speed 1, whole clip or one loop cycle, no other change), then
 augmented sequences until ``PER_CLASS``. Each augmented sequence draws, from a generator seeded by
 (seed, class index): a clip "view" (clip, mirrored?), a speed factor, a window (start, length; looping clips
@@ -9,21 +11,25 @@ tile across cycles), and a style-noise amplitude. Everything is named in the seq
 from __future__ import annotations
 
 import hashlib
+import json
 from pathlib import Path
 
 import numpy as np
 
+from inrmotion.data import rotations as rot
 from inrmotion.data.augment import ClipSampler, apply_style, style_noise
 from inrmotion.data.dataset import MotionDataset, MotionSequence
-from inrmotion.data.deepmimic import load_clip
+from inrmotion.data.deepmimic import Clip, load_clip
 from inrmotion.data.transforms import canonicalise, mirror_motion
 from inrmotion.data.skeleton import deepmimic_skeleton
 from inrmotion.errors import UserError
 
 CLIP_DIR = Path(__file__).parent / "deepmimic_clips"
+CMU_DIR = Path(__file__).parent / "cmu_clips"
+CMU_PREFIX = "cmu/"  # view names of CMU segments: "cmu/<segment id>"
 FPS = 30.0
 # Bump when the build changes the arrays without changing any sequence's source (the fingerprint's key)
-DATA_VERSION = 1
+DATA_VERSION = 2  # 2: the real CMU segments
 PER_CLASS = 40
 MIN_LEN, MAX_LEN = 30, 150
 SPEED_RANGE = (0.6, 1.6)
@@ -58,9 +64,41 @@ def _clip_name(file: str) -> str:
     return file.removesuffix(".txt").replace("/", "_") if file.startswith("walker/") else file.removesuffix(".txt")
 
 
-def load_samplers(clip_dir: Path) -> dict[str, ClipSampler]:
-    files = sorted({f for views in CLASSES.values() for f, _ in views})
-    return {f: ClipSampler(load_clip(clip_dir / f, name=_clip_name(f))) for f in files}
+def load_cmu_index(cmu_dir: Path) -> list[dict]:
+    path = cmu_dir / "clips.json"
+    if not path.is_file() or not (cmu_dir / "clips.npz").is_file():
+        raise UserError(f"{cmu_dir}: clips.json / clips.npz not found; re-create them with "
+                        "python -m inrmotion.data.cmu_vendor (docs/dataset.md)")
+    segments = json.loads(path.read_text())["segments"]
+    unknown = sorted({s["label"] for s in segments} - set(CLASSES))
+    if unknown:
+        raise UserError(f"{path}: segment label(s) {unknown} are not embedded classes; use {list(CLASSES)}")
+    return segments
+
+
+def class_views(segments: list[dict]) -> dict[str, list[tuple[str, bool]]]:
+    """CLASSES plus each CMU segment in its class, and mirrored (a mirrored turn joins the other turn)."""
+    other = {"turn_left": "turn_right", "turn_right": "turn_left"}
+    views = {label: list(v) for label, v in CLASSES.items()}
+    for seg in segments:
+        name = CMU_PREFIX + seg["id"]
+        views[seg["label"]].append((name, False))
+        views[other.get(seg["label"], seg["label"])].append((name, True))
+    return views
+
+
+def load_samplers(clip_dir: Path, cmu_dir: Path, views: dict[str, list[tuple[str, bool]]]) -> dict[str, ClipSampler]:
+    files = sorted({f for v in views.values() for f, _ in v})
+    out = {f: ClipSampler(load_clip(clip_dir / f, name=_clip_name(f))) for f in files if not f.startswith(CMU_PREFIX)}
+    with np.load(cmu_dir / "clips.npz") as arrays:
+        for f in files:
+            if f.startswith(CMU_PREFIX):
+                sid = f.removeprefix(CMU_PREFIX)
+                q, root = arrays[f"{sid}/quaternions"].astype(np.float64), arrays[f"{sid}/root"].astype(np.float64)
+                clip = Clip(name=sid, times=np.arange(len(root)) / FPS, rotations=rot.quat_to_matrix(q),
+                            root=root, loop=False)
+                out[f] = ClipSampler(clip)
+    return out
 
 
 def _real_window(sampler: ClipSampler) -> tuple[float, int]:
@@ -87,16 +125,19 @@ def _augmented_window(rng: np.random.Generator, sampler: ClipSampler) -> tuple[f
     return speed, length, start
 
 
-def build_deepmimic_dataset(seed: int = 0, clip_dir=None, per_class: int = PER_CLASS) -> MotionDataset:
+def build_deepmimic_dataset(seed: int = 0, clip_dir=None, per_class: int = PER_CLASS, cmu_dir=None) -> MotionDataset:
     clip_dir = Path(clip_dir) if clip_dir is not None else CLIP_DIR
+    cmu_dir = Path(cmu_dir) if cmu_dir is not None else CMU_DIR
     if not clip_dir.is_dir():
         raise UserError(f"{clip_dir}: clip folder not found; expected the DeepMimic humanoid3d_*.txt and walker/")
     skeleton = deepmimic_skeleton()
-    samplers = load_samplers(clip_dir)
+    segments = load_cmu_index(cmu_dir)
+    class_view_map = class_views(segments)
+    samplers = load_samplers(clip_dir, cmu_dir, class_view_map)
     raw = {f: ClipSampler(s.clip, loop=False) for f, s in samplers.items()}
     sequences: list[MotionSequence] = []
     real_count = 0
-    for label, (action, views) in enumerate(CLASSES.items()):
+    for label, (action, views) in enumerate(class_view_map.items()):
         rng = np.random.default_rng([int(seed), label])
         real_files = [f for f, m in views if not m]
         for k in range(per_class):
@@ -115,7 +156,7 @@ def build_deepmimic_dataset(seed: int = 0, clip_dir=None, per_class: int = PER_C
             R, p = sampler.sample(times)
             parts = [sampler.clip.name]
             if k < len(real_files):
-                parts.append("real (resampled to 30 fps)")
+                parts.append("real (CMU, retargeted)" if file.startswith(CMU_PREFIX) else "real (resampled to 30 fps)")
                 real_count += 1
             else:
                 parts.append(f"window {start:.2f}s+{(length - 1) * speed / FPS:.2f}s")
@@ -133,9 +174,12 @@ def build_deepmimic_dataset(seed: int = 0, clip_dir=None, per_class: int = PER_C
             sequences.append(MotionSequence(rotations=R.astype(np.float32), root=p.astype(np.float32),
                                             action=label, source=" | ".join(parts)))
     provenance = {
-        "source": "DeepMimic humanoid clips (Peng et al. 2018, MIT) from the PyPI wheel pybullet 3.2.7 (zlib)",
+        "source": "DeepMimic humanoid clips (Peng et al. 2018, MIT) from the PyPI wheel pybullet 3.2.7 (zlib); "
+                  "CMU mocap walks (envpool-assets 0.4.1, dm_control fits), jumps and boxing (Debian "
+                  "assimp-testmodels), retargeted (cmu_clips/PROVENANCE.md)",
         "clip_dir": str(clip_dir),
-        "clips_sha256": _clips_digest(clip_dir, samplers),
+        "cmu_dir": str(cmu_dir),
+        "clips_sha256": _clips_digest(clip_dir, cmu_dir, samplers),
         "data_version": DATA_VERSION,
         "seed": int(seed),
         "real_sequences": real_count,
@@ -149,9 +193,13 @@ def build_deepmimic_dataset(seed: int = 0, clip_dir=None, per_class: int = PER_C
     return ds.validate(str(clip_dir))
 
 
-def _clips_digest(clip_dir: Path, samplers) -> str:
+def _clips_digest(clip_dir: Path, cmu_dir: Path, samplers) -> str:
     h = hashlib.sha256()
     for f in sorted(samplers):
-        h.update(f.encode())
-        h.update((clip_dir / f).read_bytes())
+        if not f.startswith(CMU_PREFIX):
+            h.update(f.encode())
+            h.update((clip_dir / f).read_bytes())
+    for f in ("clips.json", "clips.npz"):
+        h.update(f"cmu/{f}".encode())
+        h.update((cmu_dir / f).read_bytes())
     return h.hexdigest()

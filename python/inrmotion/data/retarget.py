@@ -155,3 +155,82 @@ def retarget_to_humanoid(src: Skeleton, rotations: np.ndarray, root: np.ndarray,
     hs = Xs[m["root"], 1] - Xs[m["left_ankle"], 1]
     ht = Xt[ti("root"), 1] - Xt[ti("left_ankle"), 1]
     return Rt, P[:, m["root"]] * (ht / hs)
+
+
+# Joint positions → humanoid (used for the dm_control CMU fits, which carry body positions, not a BVH tree)
+POSITION_JOINTS = ("root", "chest", "neck", "head", "left_hip", "left_knee", "left_ankle", "left_toe",
+                   "right_hip", "right_knee", "right_ankle", "right_toe", "left_shoulder", "left_elbow",
+                   "left_wrist", "right_shoulder", "right_elbow", "right_wrist")
+_HINGE_FULL_DEG = 20.0  # from this bend on, a knee's or elbow's hinge axis is read from its own two bones
+
+
+def _frame(primary: np.ndarray, secondary: np.ndarray) -> np.ndarray:
+    """Orthonormal frames [..., 3, 3], columns (primary, secondary ⟂ primary, primary × secondary)."""
+    e1 = primary / np.linalg.norm(primary, axis=-1, keepdims=True)
+    s = secondary - (secondary * e1).sum(-1, keepdims=True) * e1
+    e2 = s / np.linalg.norm(s, axis=-1, keepdims=True)
+    return np.stack([e1, e2, np.cross(e1, e2)], axis=-1)
+
+
+def _hinge_axis(upper: np.ndarray, lower: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Per frame, the hinge axis of a two-bone limb: the normal of the limb's plane when it bends at least
+    _HINGE_FULL_DEG, sign matched to ``reference`` (the body's right axis), faded into ``reference`` as the
+    limb straightens and the plane stops being defined."""
+    u = upper / np.linalg.norm(upper, axis=-1, keepdims=True)
+    w = lower / np.linalg.norm(lower, axis=-1, keepdims=True)
+    n = np.cross(u, w)
+    sin_bend = np.linalg.norm(n, axis=-1, keepdims=True)
+    n = n / np.maximum(sin_bend, 1e-9)
+    n = np.where((n * reference).sum(-1, keepdims=True) < 0, -n, n)
+    weight = np.clip(sin_bend / np.sin(np.deg2rad(_HINGE_FULL_DEG)), 0.0, 1.0)
+    weight = weight * weight * (3 - 2 * weight)
+    return weight * n + (1 - weight) * reference
+
+
+def positions_to_humanoid(P: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Joint positions (name → [T, 3], metres, Y up; names POSITION_JOINTS) → humanoid local rotations
+    [T, 15, 3, 3] and root [T, 3].
+
+    Every humanoid bone takes its source bone's direction: G_j = F(world bone, world secondary) ·
+    F(rest bone, rest secondary)ᵀ with F an orthonormal frame. The secondary axis fixes the twist about the
+    bone: the left→right hip axis for the pelvis, the shoulder axis for the chest, and for the limbs the
+    hinge axis of the knee or elbow below (so the humanoid's knees and elbows, hinges about their z axis in
+    DeepMimic, stay hinges). The wrists keep the identity (fixed joints in the humanoid). The root follows
+    the midpoint of the source hips, scaled by the ratio of leg lengths (thigh + shin).
+    """
+    tgt = deepmimic_skeleton()
+    X = tgt.rest_positions()
+    ti = tgt.index
+    site = {s["name"]: X[s["parent"]] + np.asarray(s["offset"]) for s in tgt.end_sites}
+    rest = {**{n: X[ti(n)] for n in tgt.joint_names}, **site}
+    T = len(P["root"])
+    G = np.tile(np.eye(3), (T, tgt.num_joints, 1, 1))
+
+    def align(joint: str, child: str, sec_world: np.ndarray, sec_rest: np.ndarray, rest_child=None):
+        rest_bone = (rest[rest_child or child] - rest[joint])
+        G[:, ti(joint)] = _frame(P[child] - P[joint], sec_world) @ _frame(rest_bone, sec_rest).T
+
+    hips = P["right_hip"] - P["left_hip"]
+    align("root", "chest", hips, rest["right_hip"] - rest["left_hip"])
+    align("chest", "neck", P["right_shoulder"] - P["left_shoulder"], rest["right_shoulder"] - rest["left_shoulder"])
+    chest_right = G[:, ti("chest")] @ np.array([0.0, 0.0, 1.0])
+    align("neck", "head", chest_right, np.array([0.0, 0.0, 1.0]), rest_child="head")
+    pelvis_right = G[:, ti("root")] @ np.array([0.0, 0.0, 1.0])
+    z = np.array([0.0, 0.0, 1.0])
+    for side in ("left", "right"):
+        for a, b, c, ref in (("hip", "knee", "ankle", pelvis_right), ("shoulder", "elbow", "wrist", chest_right)):
+            upper, lower = P[f"{side}_{b}"] - P[f"{side}_{a}"], P[f"{side}_{c}"] - P[f"{side}_{b}"]
+            axis = _hinge_axis(upper, lower, ref)
+            align(f"{side}_{a}", f"{side}_{b}", axis, z)
+            align(f"{side}_{b}", f"{side}_{c}", axis, z)
+        knee_axis = G[:, ti(f"{side}_knee")] @ z
+        align(f"{side}_ankle", f"{side}_toe", knee_axis, z, rest_child=f"{side}_toe")
+        G[:, ti(f"{side}_wrist")] = G[:, ti(f"{side}_elbow")]
+    R = G.copy()
+    for j in range(1, tgt.num_joints):
+        R[:, j] = np.swapaxes(G[:, tgt.parents[j]], -1, -2) @ G[:, j]
+    # The humanoid's root sits between its hips; legs (thigh + shin) set the scale
+    leg_src = np.median(sum(np.linalg.norm(P[f"{s}_{b}"] - P[f"{s}_{a}"], axis=-1)
+                            for s in ("left", "right") for a, b in (("hip", "knee"), ("knee", "ankle"))) / 2)
+    leg_tgt = X[ti("root"), 1] - X[ti("left_ankle"), 1]
+    return R, 0.5 * (P["left_hip"] + P["right_hip"]) * (leg_tgt / leg_src)
