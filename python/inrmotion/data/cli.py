@@ -46,6 +46,9 @@ def register(subparsers) -> None:
     prev.add_argument("--out", required=True, help="output PNG path")
     prev.add_argument("--poses", type=int, default=6, help="poses per row (default 6)")
     prev.add_argument("--per-class", type=int, default=1, help="sequences per action (default 1)")
+    prev.add_argument("--match", default=None,
+                      help="only sequences whose source contains this text, e.g. 'real (CMU' (classes without one "
+                           "are left out)")
     prev.set_defaults(func=_preview)
 
 
@@ -64,6 +67,6 @@ def _preview(args) -> int:
         raise UserError("--poses and --per-class must be at least 1")
     check_out_path(args.out)  # before the (seconds-long) build
     ds = load_dataset(args.dataset, path=args.path, seed=args.seed, options=bvh_options(args))
-    out = contact_sheet(ds, args.out, poses=args.poses, per_class=args.per_class, seed=args.seed)
+    out = contact_sheet(ds, args.out, poses=args.poses, per_class=args.per_class, seed=args.seed, match=args.match)
     print(f"wrote {out}")
     return 0

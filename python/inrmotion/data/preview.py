@@ -63,7 +63,8 @@ def _bones(ds: MotionDataset):
     return bones, colour
 
 
-def contact_sheet(ds: MotionDataset, out, poses: int = 6, per_class: int = 1, seed: int = 0) -> Path:
+def contact_sheet(ds: MotionDataset, out, poses: int = 6, per_class: int = 1, seed: int = 0,
+                  match: str | None = None) -> Path:
     """One row per action (``per_class`` sequences each), ``poses`` frames evenly over time.
 
     Side view: world +Z (the canonical heading) to the right, +Y up, ground at y = 0. Right limbs red,
@@ -80,9 +81,13 @@ def contact_sheet(ds: MotionDataset, out, poses: int = 6, per_class: int = 1, se
     rows = []
     for a, name in enumerate(ds.action_names):
         idx = np.flatnonzero(labels == a)
+        if match is not None:
+            idx = np.array([i for i in idx if match in ds.sequences[i].source], dtype=int)
         if len(idx) == 0:
             continue
         rows += [(name, int(i)) for i in rng.choice(idx, size=min(per_class, len(idx)), replace=False)]
+    if not rows:
+        raise UserError(f"--match {match!r}: no sequence's source contains it; `inrmotion data info` lists sources")
     from matplotlib.collections import LineCollection
 
     bones, colours = _bones(ds)
@@ -115,6 +120,8 @@ def contact_sheet(ds: MotionDataset, out, poses: int = 6, per_class: int = 1, se
         ax.set_xticks([])
         ax.set_yticks([])
         ax.set_ylabel(f"{name}\n#{i} T={seq.length}", fontsize=7)
+        if match is not None:
+            ax.set_title(seq.source, fontsize=6, loc="left")
     fig.suptitle(f"{ds.name}: side view, +Z (heading) to the right, +Y up; right limbs red", fontsize=8)
     fig.tight_layout(rect=(0, 0, 1, 0.985))
     fd, tmp = tempfile.mkstemp(suffix=".png", dir=out.parent)
