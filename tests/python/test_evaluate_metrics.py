@@ -75,6 +75,10 @@ def test_multimodality_averages_classes():
     res, skipped = M.multimodality(f, labels, np.random.default_rng(0), num_pairs=20)
     assert skipped == [2]
     assert res.value == pytest.approx((2.0 + 2.0) / 2)
+    assert res.per_class == pytest.approx({0: 2.0, 1: 2.0})  # the report's per-action multimodality
+    res, _ = M.multimodality(np.array([[0.0], [4.0], [10.0], [11.0]]), np.array([0, 0, 1, 1]),
+                             np.random.default_rng(0))
+    assert res.per_class == pytest.approx({0: 4.0, 1: 1.0}) and res.value == pytest.approx(2.5)
     with pytest.raises(UserError, match="2 or more"):
         M.multimodality(f[[0, 2]], np.array([0, 1]), np.random.default_rng(0))
 

@@ -40,6 +40,11 @@ def test_real_row_is_the_reference(result):
     # Equal class sizes: the overall accuracy is the mean of the per-action accuracies.
     assert np.mean([v["mean"] for v in per_action.values()]) == pytest.approx(
         result["rows"]["generated"]["accuracy"]["mean"])
+    # Multimodality is the mean over actions, replication by replication: so are the per-action means
+    for key in ("real", "generated", "replay"):
+        mm = result["multimodality_per_action"][key]
+        assert set(mm) == {"class0", "class1", "class2"}
+        assert np.mean([v["mean"] for v in mm.values()]) == pytest.approx(result["rows"][key]["multimodality"]["mean"])
     for row in result["rows"].values():
         for entry in row.values():
             assert np.isfinite(entry["mean"]) and entry["ci95"] >= 0

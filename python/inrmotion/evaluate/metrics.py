@@ -95,6 +95,7 @@ class PairMetric:
     value: float
     pairs: int  # how many pairs were averaged
     fallback: bool  # True when the set was too small for random pairs and all distinct pairs were used
+    per_class: dict | None = None  # multimodality: class -> that class's mean pair distance
 
 
 def diversity(features, rng: np.random.Generator, num_pairs: int = DIVERSITY_PAIRS) -> PairMetric:
@@ -125,7 +126,7 @@ def multimodality(features, labels, rng: np.random.Generator,
     labels = np.asarray(labels, dtype=np.int64)
     if labels.shape != (f.shape[0],):
         raise UserError(f"multimodality: {f.shape[0]} features but {labels.shape} labels")
-    per_class, skipped, used, fallback = [], [], 0, False
+    per_class, skipped, used, fallback = {}, [], 0, False
     for c in np.unique(labels):
         idx = np.flatnonzero(labels == c)
         if idx.size < 2:
@@ -135,11 +136,11 @@ def multimodality(features, labels, rng: np.random.Generator,
             pairs, fallback = _all_pairs(idx), True
         else:
             pairs = _distinct_pairs(rng, idx, num_pairs)
-        per_class.append(mean_pair_distance(f, pairs))
+        per_class[int(c)] = mean_pair_distance(f, pairs)
         used += len(pairs)
     if not per_class:
         raise UserError("multimodality needs at least one class with 2 or more samples; every class has at most 1")
-    return PairMetric(float(np.mean(per_class)), used, fallback), skipped
+    return PairMetric(float(np.mean(list(per_class.values()))), used, fallback, per_class), skipped
 
 
 def mms(generated, real, exclude=None, chunk: int = 2048) -> float:

@@ -55,9 +55,13 @@ class EvalConfig:
         return self
 
 
-def _feature_row(feats, logits, labels, reference, rng, cfg: EvalConfig, exclude=None) -> tuple[dict, dict]:
+def _feature_row(feats, logits, labels, reference, rng, cfg: EvalConfig, exclude=None,
+                 mm_per_action: list | None = None, names=None) -> tuple[dict, dict]:
+    """One set's feature metrics; with ``mm_per_action`` also appends its per-action multimodality there."""
     div = M.diversity(feats, rng, cfg.diversity_pairs)
     mm, skipped = M.multimodality(feats, labels, rng, cfg.multimodality_pairs)
+    if mm_per_action is not None:
+        mm_per_action.append({names[c]: v for c, v in mm.per_class.items()})
     row = {"fid": M.fid(feats, reference), "accuracy": M.accuracy(logits, labels), "diversity": div.value,
            "multimodality": mm.value, "mms": M.mms(feats, reference, exclude=exclude)}
     flags = {"diversity_fallback": div.fallback, "multimodality_fallback": mm.fallback,
@@ -121,6 +125,7 @@ class _SampledRow:
     rows: list = field(default_factory=list)
     buckets: list = field(default_factory=list)
     per_action: list = field(default_factory=list)
+    mm_per_action: list = field(default_factory=list)  # multimodality per action
     motion: list = field(default_factory=list)
     measures: list = field(default_factory=list)  # completeness inputs
     fids: list = field(default_factory=list)
@@ -151,7 +156,7 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
     frames = recognizer.num_frames
     recon = reconstructed_motion_set(run, cfg.decode_batch)
     recon_rows, recon_buckets, recon_bins = [], [], []
-    real_rows, real_buckets, real_bins, real_flags = [], [], [], set()
+    real_rows, real_buckets, real_bins, real_flags, real_mm = [], [], [], set(), []
     sampled = {"generated": _SampledRow(), "replay": _SampledRow()}
     # Completeness and novelty: the real / reconstructed parts once, the sampled rows per replication.
     whole = _WholeMotion(real, recognizer)
@@ -167,7 +172,8 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
         replication's sampled set; ``*_stream``: the replication's random streams for windows and the row."""
         out = sampled[key]
         f, lg = recognizer.features(windows(ms.joints, np.random.default_rng([cfg.seed, r, window_stream]), frames))
-        row, flags = _feature_row(f, lg, labels, fb, np.random.default_rng([cfg.seed, r, row_stream]), cfg)
+        row, flags = _feature_row(f, lg, labels, fb, np.random.default_rng([cfg.seed, r, row_stream]), cfg,
+                                  mm_per_action=out.mm_per_action, names=ds.action_names)
         out.rows.append(row)
         out.flags.update(k for k, v in flags.items() if v)
         out.buckets.append(MM.bucket_accuracy(lg.argmax(1) == labels, lengths, labels, ranges))
@@ -187,7 +193,7 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
         fa, la = recognizer.features(win_a)
         fb, _ = recognizer.features(win_b)
         row, flags = _feature_row(fa, la, labels, fb, np.random.default_rng([cfg.seed, r, 4]), cfg,
-                                  exclude=np.arange(n))
+                                  exclude=np.arange(n), mm_per_action=real_mm, names=ds.action_names)
         real_rows.append(row)
         real_flags.update(k for k, v in flags.items() if v)
         real_buckets.append(MM.bucket_accuracy(la.argmax(1) == labels, lengths, labels, ranges))
@@ -253,6 +259,8 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
         "length_bins": {"real": LB.summarise_bins(real_bins), "reconstructed": LB.summarise_bins(recon_bins),
                         "generated": LB.summarise_bins(gen.bins), "replay": LB.summarise_bins(rep.bins)},
         "accuracy_per_action": {"generated": _summarise(gen.per_action), "replay": _summarise(rep.per_action)},
+        "multimodality_per_action": {"real": _summarise(real_mm), "generated": _summarise(gen.mm_per_action),
+                                     "replay": _summarise(rep.mm_per_action)},
         "motion": {"real": {k: {"mean": v, "ci95": 0.0} for k, v in real_motion.items()},
                    "reconstructed": {k: {"mean": v, "ci95": 0.0} for k, v in recon_motion.items()},
                    "generated": _summarise(gen.motion), "replay": _summarise(rep.motion)},

@@ -275,6 +275,13 @@ def markdown(result: dict, title: str | None = None) -> str:
         if replay:
             acc_rows.append(["Replay"] + [cell(replay.get(n), 2) for n in names])
         out.append(table([""] + names, acc_rows))
+    mm = result.get("multimodality_per_action")
+    if mm:
+        out += ["", "## Multimodality per action (real: two passes' windows; → real)", ""]
+        names = list(mm["real"])
+        out.append(table([""] + names, [[label] + [cell(mm[key].get(n), 2) for n in names]
+                                        for key, label in (("real", "Real"), ("generated", "Generated"),
+                                                           ("replay", "Replay")) if mm.get(key)]))
     out += ["", "## Motion metrics (full-length motions)", ""]
     rows = []
     for key, label in _row_labels(result, "Real", "Generated"):
