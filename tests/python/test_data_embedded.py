@@ -10,7 +10,7 @@ from inrmotion.data import deepmimic_skeleton, load_dataset
 from inrmotion.data.augment import ClipSampler
 from inrmotion.data.deepmimic import load_clip
 from inrmotion.data.transforms import heading_angle
-from inrmotion.data.embedded import CLASSES, CLIP_DIR, FPS, build_deepmimic_dataset
+from inrmotion.data.embedded import CLASSES, CLIP_DIR, CMU_DIR, FPS, _clip_name, build_deepmimic_dataset, load_cmu_index
 
 
 @pytest.fixture(scope="module")
@@ -46,9 +46,10 @@ def test_same_seed_is_byte_identical_and_another_seed_differs(ds):
     other = build_deepmimic_dataset(seed=1)
     assert other.fingerprint() != ds.fingerprint()
     assert sum(a.length != b.length for a, b in zip(ds.sequences, other.sequences)) > len(ds) // 2
-    # The real (un-augmented) sequences do not depend on the seed.
+    # The real (un-augmented) sequences do not depend on the seed: the 20 DeepMimic clips and the 57 vendored
+    # CMU segments (cmu_clips/clips.json), each once.
     real = [i for i, s in enumerate(ds.sequences) if "real" in s.source]
-    assert len(real) == 20
+    assert len(real) == 20 + len(load_cmu_index(CMU_DIR)) == 77 == ds.provenance["real_sequences"]
     for i in real:
         assert ds.sequences[i].rotations.tobytes() == other.sequences[i].rotations.tobytes()
 
@@ -83,16 +84,18 @@ def _speed(src: str) -> float:
 
 
 def test_speed_warping_scales_root_velocity(ds):
-    clip = load_clip(CLIP_DIR / "humanoid3d_walk.txt")
+    # The run loop (run's only clip): since the CMU walks joined walk, humanoid3d_walk is drawn for 1 of walk's
+    # 21 augmented sequences, too few to measure; the run's loop speed is steadier too (ratios within 1.5 %).
+    clip = load_clip(CLIP_DIR / "humanoid3d_run.txt")
     real_speed = np.linalg.norm(clip.root[-1, [0, 2]] - clip.root[0, [0, 2]]) / clip.duration
-    walk = ds.action_names.index("walk")
+    run = ds.action_names.index("run")
     ratios = []
     for s in ds.sequences:
-        if s.action == walk and s.source.startswith("humanoid3d_walk |") and "speed" in s.source and s.length > 60:
+        if s.action == run and s.source.startswith("humanoid3d_run |") and "speed" in s.source and s.length > 60:
             v = np.linalg.norm(s.root[-1, [0, 2]] - s.root[0, [0, 2]]) / ((s.length - 1) / FPS)
             ratios.append(v / (real_speed * _speed(s.source)))
-    assert len(ratios) >= 5
-    np.testing.assert_allclose(ratios, 1.0, atol=0.15)
+    assert len(ratios) >= 20
+    np.testing.assert_allclose(ratios, 1.0, atol=0.05)
 
 
 def _net_turn(s) -> float:
@@ -155,10 +158,11 @@ def test_loop_seams_have_no_jump():
 
 def test_sources_name_every_augmentation(ds):
     words = {"speed", "window", "tiled", "mirror", "style"}
+    clips = {_clip_name(f) for views in CLASSES.values() for f, _ in views} | {s["id"] for s in load_cmu_index(CMU_DIR)}
     seen = set()
     for s in ds.sequences:
         parts = s.source.split(" | ")
-        assert parts[0].startswith(("humanoid3d_", "walker_"))
+        assert parts[0] in clips, s.source  # every sequence names its DeepMimic clip or CMU segment
         seen |= {p.split()[0] for p in parts[1:]} & words
     assert seen == words
     assert sum("mirror" in s.source for s in ds.sequences) > len(ds) // 4
