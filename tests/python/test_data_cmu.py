@@ -370,3 +370,32 @@ def test_cmu_index_with_an_unknown_label(tmp_path):
                                         r"classes; use \['walk', ") as err:
         build_deepmimic_dataset(0, cmu_dir=d)
     assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("text, problem", [
+    ("{not json", r"not readable as JSON"),
+    ('{"fps": 30}', r"expected \{'segments': .*missing 'segments'"),
+    ('{"segments": [{"label": "walk"}]}', r"expected \{'segments': .*missing 'id'"),
+])
+def test_cmu_index_that_is_not_the_vendored_layout(tmp_path, text, problem):
+    d = _broken_copy(tmp_path)
+    (d / "clips.json").write_text(text)
+    with pytest.raises(UserError, match=r"clips\.json: " + problem) as err:
+        build_deepmimic_dataset(0, cmu_dir=d)
+    assert "\n" not in str(err.value) and "cmu_vendor" in str(err.value)
+
+
+def test_cmu_index_naming_a_segment_the_arrays_lack(tmp_path):
+    d = _broken_copy(tmp_path)
+    index = json.loads((d / "clips.json").read_text())
+    index["segments"][0]["id"] = "CMU_099_99"
+    (d / "clips.json").write_text(json.dumps(index))
+    with pytest.raises(UserError, match=r"clips\.npz: no arrays for segment\(s\) \['CMU_099_99'\]") as err:
+        build_deepmimic_dataset(0, cmu_dir=d)
+    assert "\n" not in str(err.value)
+
+
+def test_epmocap_clip_name_that_is_not_utf8():
+    data = epmocap(_clips())
+    at = data.index(b"CMU_")
+    _one_line_error(data[:at] + b"\xff" + data[at + 1:], r"^mocap_2020\.bin: clip 0's name at byte \d+ is not UTF-8")

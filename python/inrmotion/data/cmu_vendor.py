@@ -133,8 +133,9 @@ def _bvh_take(path: Path):
 def jump_segments(path: Path):
     R, root = _bvh_take(path)
     air = _feet_heights(R, root).min(1) > AIRBORNE_M
-    edges = np.flatnonzero(np.diff(air.astype(int)))
-    flights = [(a + 1, b + 1) for a, b in zip(edges[::2], edges[1::2]) if air[a + 1]]
+    rises = np.flatnonzero(~air[:-1] & air[1:]) + 1  # first airborne frame of each flight
+    lands = np.flatnonzero(air[:-1] & ~air[1:]) + 1  # first frame back on the ground
+    flights = [(int(a), int(lands[lands > a][0])) for a in rises if np.any(lands > a)]
     flights = [(a, b) for a, b in flights if b - a >= 3]  # a foot lifted for a frame or two is no jump
     edge = int(round(EDGE_S * FPS))
     out = []

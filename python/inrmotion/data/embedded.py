@@ -69,8 +69,20 @@ def load_cmu_index(cmu_dir: Path) -> list[dict]:
     if not path.is_file() or not (cmu_dir / "clips.npz").is_file():
         raise UserError(f"{cmu_dir}: clips.json / clips.npz not found; re-create them with "
                         "python -m inrmotion.data.cmu_vendor (docs/dataset.md)")
-    segments = json.loads(path.read_text())["segments"]
-    unknown = sorted({s["label"] for s in segments} - set(CLASSES))
+    fix = "re-create it with python -m inrmotion.data.cmu_vendor (docs/dataset.md)"
+    try:
+        segments = json.loads(path.read_text())["segments"]
+        ids_labels = [(str(seg["id"]), seg["label"]) for seg in segments]
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise UserError(f"{path}: not readable as JSON ({err}); {fix}") from None
+    except (KeyError, TypeError) as err:
+        raise UserError(f"{path}: expected {{'segments': [{{'id': ..., 'label': ..., ...}}, ...]}} (missing {err}); "
+                        f"{fix}") from None
+    with np.load(cmu_dir / "clips.npz") as arrays:
+        missing = [i for i, _ in ids_labels if f"{i}/quaternions" not in arrays or f"{i}/root" not in arrays]
+    if missing:
+        raise UserError(f"{cmu_dir / 'clips.npz'}: no arrays for segment(s) {missing[:3]} listed in clips.json; {fix}")
+    unknown = sorted({label for _, label in ids_labels} - set(CLASSES))
     if unknown:
         raise UserError(f"{path}: segment label(s) {unknown} are not embedded classes; use {list(CLASSES)}")
     return segments

@@ -19,8 +19,9 @@ from inrmotion.errors import UserError
 
 TAG = b"EPMOCAP1"
 NUM_BODIES = 31
-# body_positions index of each joint the humanoid needs (checked on the data: rigid bone lengths, and the
-# left chain on the walker's left of its direction of travel — tests/python/test_data_cmu.py)
+# body_positions index of each joint the humanoid needs. Checked on the wheel's data by hand: bone lengths
+# constant to 1e-4 m (thigh 0.486, shin 0.499, upper arm 0.332); the left chain on the walker's left of its
+# direction of travel is also checked on the vendored clips (tests/python/test_data_cmu.py).
 BODY_INDEX = {
     "pelvis": 0,
     "left_hip": 1, "left_knee": 2, "left_ankle": 3, "left_toe": 4,
@@ -54,6 +55,13 @@ class MocapClip:
 def parse_mocap(data: bytes, source: str) -> list[MocapClip]:
     offset = 0
 
+    def text(n: int, what: str) -> str:
+        raw = take(n, what)
+        try:
+            return raw.decode()
+        except UnicodeDecodeError:
+            raise UserError(f"{source}: {what} at byte {offset - n} is not UTF-8 text; the file is corrupt") from None
+
     def take(n: int, what: str) -> bytes:
         nonlocal offset
         if offset + n > len(data):
@@ -70,12 +78,12 @@ def parse_mocap(data: bytes, source: str) -> list[MocapClip]:
                         "mocap_20xx.bin")
     clips = []
     for c in range(u32("the clip count")):
-        name = take(u32(f"clip {c}'s name length"), f"clip {c}'s name").decode()
+        name = text(u32(f"clip {c}'s name length"), f"clip {c}'s name")
         frames = u32(f"{name}'s frame count")
         frame_time = struct.unpack("<d", take(8, f"{name}'s frame time"))[0]
         features = {}
         for f in range(u32(f"{name}'s feature count")):
-            fname = take(u32(f"{name} feature {f}'s name length"), f"{name} feature {f}'s name").decode()
+            fname = text(u32(f"{name} feature {f}'s name length"), f"{name} feature {f}'s name")
             width = u32(f"{name}/{fname}'s width")
             raw = take(4 * frames * width, f"{name}/{fname}")
             features[fname] = np.frombuffer(raw, dtype="<f4").reshape(frames, width)
