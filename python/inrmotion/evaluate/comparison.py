@@ -51,7 +51,7 @@ def comparison_markdown(results: list[dict], files: list[str]) -> str:
                   for r in results]
     d = first["dataset"]
     text = [
-        f"Embedded DeepMimic set ({d['num_sequences']} sequences, {len(d['actions'])} actions), our recognizer, "
+        f"Embedded set (DeepMimic + CMU clips, {d['num_sequences']} sequences, {len(d['actions'])} actions), our recognizer, "
         f"{'/'.join(map(str, reps))} replications (mean ± 95% CI), one generated motion per real sequence at its "
         "real length (INR: the run's GMMs; ACTOR: z ~ N(0, I) + its action bias, same seeds). Written by "
         "`python -m inrmotion.evaluate.comparison` from " + ", ".join(f"`{f}`" for f in files) + ".", "",

@@ -347,7 +347,7 @@ def summary_markdown(results: list[dict]) -> str:
                         + [cell(res["rows"]["replay"][m], d) for m, d in cols]
                         + [_complete_cell(res, "replay"), _novelty_cell(res, "replay")])
     d = results[0]["dataset"]
-    text = [f"Embedded DeepMimic set ({d['num_sequences']} sequences, {len(d['actions'])} actions), our recognizer, "
+    text = [f"Embedded set (DeepMimic + CMU clips, {d['num_sequences']} sequences, {len(d['actions'])} actions), our recognizer, "
             f"{results[0]['protocol']['replications']} replications (mean ± 95% CI); details in "
             "reports/<run>.md and docs/evaluation.md.", "",
             table(["", "FID ↓", "Accuracy ↑", "Diversity →", "Multimodality →", "MMS →",
