@@ -81,7 +81,7 @@ def clip_skeleton(clip: BvhClip, scale: float) -> Skeleton:
         lateral_axis=None)
 
 
-def _rest_height(clip: BvhClip) -> float:
+def rest_height(clip: BvhClip) -> float:
     """Height of the rest pose (joints and end sites), file units."""
     sk = clip_skeleton(clip, 1.0)
     X = sk.rest_positions()
@@ -124,7 +124,7 @@ def _hierarchy_difference(a: BvhClip, b: BvhClip) -> str | None:
     return None
 
 
-def _resample(R: np.ndarray, root: np.ndarray, frame_time: float, source: str) -> tuple[np.ndarray, np.ndarray]:
+def resample_to_fps(R: np.ndarray, root: np.ndarray, frame_time: float, source: str) -> tuple[np.ndarray, np.ndarray]:
     times = np.arange(R.shape[0]) * frame_time
     n = int(np.floor(times[-1] * FPS + 1e-6)) + 1
     if n < 2:
@@ -153,7 +153,7 @@ def load_bvh_dataset(path, options: BvhOptions | dict | None = None) -> MotionDa
             if diff:
                 raise UserError(f"{c.source}: its hierarchy differs from {every[0].source} ({diff}); all files of "
                                 "a BVH dataset share one skeleton — fix the file, or use --retarget humanoid")
-    scales = [("--scale", opts.scale) if opts.scale is not None else detect_scale(_rest_height(c)) for c in every]
+    scales = [("--scale", opts.scale) if opts.scale is not None else detect_scale(rest_height(c)) for c in every]
     if opts.retarget == "humanoid":
         skeleton, right = deepmimic_skeleton(), DEEPMIMIC_RIGHT
     else:
@@ -170,7 +170,7 @@ def load_bvh_dataset(path, options: BvhOptions | dict | None = None) -> MotionDa
         R, p = c.local_rotations(), c.root_positions() * scale
         if opts.retarget == "humanoid":
             R, p = retarget_to_humanoid(clip_skeleton(c, scale), R, p, c.source)
-        R, p = _resample(R, p, c.frame_time, c.source)
+        R, p = resample_to_fps(R, p, c.frame_time, c.source)
         P, G = skeleton.fk(R, p, return_global=True)
         floor = min(P[..., 1].min(), skeleton.end_site_positions(P, G)[..., 1].min(initial=np.inf))
         p = p - np.array([0.0, floor, 0.0])

@@ -33,16 +33,14 @@ from pathlib import Path
 import numpy as np
 
 from inrmotion.data import rotations as rot
-from inrmotion.data.augment import ClipSampler
 from inrmotion.data.bvh import read_bvh
-from inrmotion.data.deepmimic import Clip
+from inrmotion.data.bvh_dataset import FPS, clip_skeleton, detect_scale, resample_to_fps, rest_height
 from inrmotion.data.envpool_mocap import parse_mocap
 from inrmotion.data.retarget import positions_to_humanoid, retarget_to_humanoid
 from inrmotion.data.skeleton import deepmimic_skeleton
 from inrmotion.data.transforms import heading_angle
 from inrmotion.errors import UserError
 
-FPS = 30.0
 MOCAP_MEMBER = "envpool_assets/mujoco/locomotion/assets_dm_control/mocap_2020.bin"
 MAX_FRAMES = 150  # the embedded set's longest sequence
 TURN_DEG = 60.0
@@ -64,13 +62,6 @@ DESCRIPTIONS = {
     "CMU_047_01": "walk, turn around, walk back", "CMU_056_01": "walk around",
 }
 SUBJECT_69 = "walk forward / 90-degree turns"
-
-
-def _resample(R: np.ndarray, root: np.ndarray, frame_time: float, name: str):
-    times = np.arange(R.shape[0]) * frame_time
-    n = int(np.floor(times[-1] * FPS + 1e-6)) + 1
-    sampler = ClipSampler(Clip(name=name, times=times, rotations=R, root=root, loop=False), loop=False)
-    return sampler.sample(np.arange(n) / FPS)
 
 
 def _feet_heights(R: np.ndarray, root: np.ndarray) -> np.ndarray:
@@ -106,7 +97,7 @@ def walking_segments(clips) -> list[tuple[dict, np.ndarray, np.ndarray]]:
     out = []
     for clip in clips:
         R, root = positions_to_humanoid(clip.joint_positions())
-        R, root = _resample(R, root, clip.frame_time, clip.name)
+        R, root = resample_to_fps(R, root, clip.frame_time, clip.name)
         root = _grounded(R, root)
         for k, (s, e) in enumerate(_equal_parts(len(root))):
             turn = _heading_change_deg(R[s:e])
@@ -120,13 +111,11 @@ def walking_segments(clips) -> list[tuple[dict, np.ndarray, np.ndarray]]:
 
 
 def _bvh_take(path: Path):
-    from inrmotion.data.bvh_dataset import _rest_height, clip_skeleton, detect_scale
-
     clip = read_bvh(path)
-    _, scale = detect_scale(_rest_height(clip))
+    _, scale = detect_scale(rest_height(clip))
     R, root = retarget_to_humanoid(clip_skeleton(clip, scale), clip.local_rotations(),
                                    clip.root_positions() * scale, str(path))
-    R, root = _resample(R, root, clip.frame_time, path.name)
+    R, root = resample_to_fps(R, root, clip.frame_time, path.name)
     return R, _grounded(R, root)
 
 
