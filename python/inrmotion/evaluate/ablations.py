@@ -203,6 +203,8 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--transformer-rows", action="store_true", help="add the paper's Transformer rows of Tables 6, 7")
     p.add_argument("--gmm-attempts", type=int, default=3, help="GMM seeds per component count (the paper: 100)")
+    p.add_argument("--per-class", type=int, default=AblationConfig.per_class,
+                   help=f"sequences per action in the subset (default {AblationConfig.per_class}; the set has 40)")
     p.add_argument("--from-json", default=None, help="only re-render the Markdown from a previous ablations.json")
     args = p.parse_args(argv)
     if args.from_json:
@@ -215,7 +217,8 @@ def main(argv=None) -> int:
     torch.set_flush_denormal(True)
     torch.set_num_threads(args.threads)
     run_ablations(AblationConfig(out=Path(args.out), only=args.only, replications=args.replications,
-                                 transformer_rows=args.transformer_rows, gmm_attempts=args.gmm_attempts))
+                                 transformer_rows=args.transformer_rows, gmm_attempts=args.gmm_attempts,
+                                 per_class=args.per_class))
     return 0
 
 
