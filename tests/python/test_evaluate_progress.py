@@ -191,11 +191,12 @@ def test_old_reports_render_without_the_new_keys(evaluated):
     from inrmotion.evaluate.report import markdown, summary_markdown
 
     old = {k: v for k, v in evaluated.items()
-           if k not in ("completeness", "novelty", "gmm_components", "completeness_rule")}
+           if k not in ("completeness", "novelty", "gmm_components", "completeness_rule", "multimodality_per_action")}
     for key in ("rows", "motion", "length_buckets", "accuracy_per_action"):
         old[key] = {k: v for k, v in old[key].items() if k != "replay"}
     text = markdown(old)
-    assert "## Novelty" not in text and "Replay" not in text
+    assert "## Novelty" not in text and "Replay" not in text and "## Multimodality per action" not in text
+    assert "## Multimodality per action" in markdown(evaluated)
     assert "| – | – |" in summary_markdown([old])
 
 
