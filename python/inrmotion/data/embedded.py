@@ -65,11 +65,11 @@ def _clip_name(file: str) -> str:
 
 
 def load_cmu_index(cmu_dir: Path) -> list[dict]:
+    """clips.json's segments, checked against clips.npz and the classes (one-line UserError otherwise)."""
     path = cmu_dir / "clips.json"
-    if not path.is_file() or not (cmu_dir / "clips.npz").is_file():
-        raise UserError(f"{cmu_dir}: clips.json / clips.npz not found; re-create them with "
-                        "python -m inrmotion.data.cmu_vendor (docs/dataset.md)")
     fix = "re-create it with python -m inrmotion.data.cmu_vendor (docs/dataset.md)"
+    if not path.is_file() or not (cmu_dir / "clips.npz").is_file():
+        raise UserError(f"{cmu_dir}: clips.json / clips.npz not found; {fix.replace('it', 'them', 1)}")
     try:
         segments = json.loads(path.read_text())["segments"]
         ids_labels = [(str(seg["id"]), seg["label"]) for seg in segments]
