@@ -205,6 +205,7 @@ def positions_to_humanoid(P: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndar
     rest = {**{n: X[ti(n)] for n in tgt.joint_names}, **site}
     T = len(P["root"])
     G = np.tile(np.eye(3), (T, tgt.num_joints, 1, 1))
+    z = np.array([0.0, 0.0, 1.0])  # the humanoid's right axis in every rest frame, and its hinges' axis
 
     def align(joint: str, child: str, sec_world: np.ndarray, sec_rest: np.ndarray, rest_child=None):
         rest_bone = (rest[rest_child or child] - rest[joint])
@@ -213,10 +214,9 @@ def positions_to_humanoid(P: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndar
     hips = P["right_hip"] - P["left_hip"]
     align("root", "chest", hips, rest["right_hip"] - rest["left_hip"])
     align("chest", "neck", P["right_shoulder"] - P["left_shoulder"], rest["right_shoulder"] - rest["left_shoulder"])
-    chest_right = G[:, ti("chest")] @ np.array([0.0, 0.0, 1.0])
-    align("neck", "head", chest_right, np.array([0.0, 0.0, 1.0]), rest_child="head")
-    pelvis_right = G[:, ti("root")] @ np.array([0.0, 0.0, 1.0])
-    z = np.array([0.0, 0.0, 1.0])
+    chest_right = G[:, ti("chest")] @ z
+    align("neck", "head", chest_right, z, rest_child="head")
+    pelvis_right = G[:, ti("root")] @ z
     for side in ("left", "right"):
         for a, b, c, ref in (("hip", "knee", "ankle", pelvis_right), ("shoulder", "elbow", "wrist", chest_right)):
             upper, lower = P[f"{side}_{b}"] - P[f"{side}_{a}"], P[f"{side}_{c}"] - P[f"{side}_{b}"]
