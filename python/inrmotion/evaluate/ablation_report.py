@@ -131,8 +131,11 @@ def ablation_markdown(result: dict, published: dict | None = None) -> str:
 
     published = ABLATIONS if published is None else published
     cfg = result["config"]
+    flags = "".join([" --transformer-rows" if cfg.get("transformer_rows") else "",
+                     f" --gmm-attempts {cfg['gmm_attempts']}" if cfg.get("gmm_attempts", 3) != 3 else "",
+                     f" --per-class {cfg['per_class']}" if cfg["per_class"] != 15 else ""])
     out = ["# Ablations (paper Tables 4–7) on a CPU-sized subset of the embedded dataset", "",
-           f"Produced by `python -m inrmotion.evaluate.ablations` in {result['seconds']:.0f} s. Data: "
+           f"Produced by `python -m inrmotion.evaluate.ablations{flags}` in {result['seconds']:.0f} s. Data: "
            f"{result['dataset']['num_sequences']} sequences ({cfg['per_class']} per action of "
            f"{', '.join(cfg['actions'])}; fingerprint `{result['dataset']['fingerprint'][:12]}`). Recognizer "
            f"trained on this subset (training accuracy {result['recognizer_train_accuracy']:.3f}). Decoders: small "
