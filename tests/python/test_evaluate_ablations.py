@@ -1,6 +1,7 @@
 """The ablation script end to end at toy size (synthetic data, a few epochs): tables, report, agreement; the
 paper's published rows beside ours and the trend sentence generated from both."""
 
+import copy
 import json
 from pathlib import Path
 
@@ -53,14 +54,27 @@ def test_the_committed_report_is_the_rendering_of_its_json():
     assert (REPORTS / "ablations.md").read_text() == ablation_markdown(_committed())
 
 
+def _with_fids(result: dict, fids: dict[str, float]) -> dict:
+    """A copy of a report whose rows with these labels have these generated FIDs (other rows unchanged)."""
+    result = copy.deepcopy(result)
+    for rows in result["tables"].values():
+        for r in rows:
+            if r["label"] in fids:
+                r["rows"]["generated"]["fid"]["mean"] = fids[r["label"]]
+    return result
+
+
 def test_published_rows_sit_in_our_tables_and_the_trend_sentence_comes_from_the_numbers():
-    # Invented for this test (NOT the paper's values): they exercise the rendering and the trend logic.
+    # Invented for this test (NOT the paper's values): they exercise the rendering and the trend logic, on the
+    # committed report with our FIDs set to known values.
+    ours = _with_fids(_committed(), {"MLP, concat": 0.42, "MLP, add": 0.75, "MLP, log σ² init 1": 0.42,
+                                      "MLP, log σ² init 0": 0.486, "MLP, log σ² init -10": 0.728})
     published = {
         "composition": [{"label": "MLP, concat", "fid": 0.1, "accuracy": 0.9}, {"label": "MLP, add", "fid": 0.2}],
         "logvar": [{"label": "MLP, log σ² init 1", "fid": 0.5}, {"label": "MLP, log σ² init 0", "fid": 0.3},
                    {"label": "MLP, log σ² init -10", "fid": 0.4}],
     }
-    text = ablation_markdown(_committed(), published)
+    text = ablation_markdown(ours, published)
     table7 = text[text.index("## Table 7"):]
     assert "| MLP, concat — published (HumanAct12) | 0.100 | 0.900 | – | – | – | – | – | – |" in table7
     # ours: concat 0.420 < add 0.750, as the invented paper rows
@@ -73,7 +87,13 @@ def test_published_rows_sit_in_our_tables_and_the_trend_sentence_comes_from_the_
 
 
 def test_without_published_values_the_report_says_so_and_names_the_rows_not_run():
-    text = ablation_markdown(_committed())
+    # The committed report without its Transformer rows of Tables 6/7 and with 3 GMM attempts: a run without
+    # --transformer-rows --gmm-attempts 100
+    result = copy.deepcopy(_committed())
+    for name in ("temporal", "composition"):
+        result["tables"][name] = [r for r in result["tables"][name] if not r["label"].startswith("Transformer")]
+    result["config"].update(transformer_rows=False, gmm_attempts=3)
+    text = ablation_markdown(result)
     for n in (4, 5, 6, 7):
         assert f"Paper Table {n} (HumanAct12, Cervantes et al., ECCV 2022, arXiv:2203.13694, appendix): " \
                "published values not quoted" in text
@@ -82,3 +102,5 @@ def test_without_published_values_the_report_says_so_and_names_the_rows_not_run(
     assert f"- Transformer, concat: not run at CPU size (`{run} --only composition --transformer-rows`)." in text
     assert f"`{run} --only gmm --gmm-attempts 100`" in text
     assert "| INR (paper, Transformer) | 0.088 | 0.973 | 6.881 | 2.569 |" in text
+    full = ablation_markdown(_committed())  # the committed run has them all: nothing is listed as not run
+    assert "not run at CPU size" not in full and "--transformer-rows --gmm-attempts 100" in full

@@ -8,8 +8,8 @@ from inrmotion.evaluate.report import cell, table
 PAPER_CHOICE = {
     "logvar": {"MLP": "MLP, log σ² init 1", "Transformer": "Transformer, log σ² init -10"},
     "gmm": {"MLP": "MLP, 15 components"},  # the starting count; collapse detection may lower it
-    "temporal": {"MLP": "MLP, R5"},  # the Transformer uses C60
-    "composition": {"MLP": "MLP, concat"},  # the Transformer uses add
+    "temporal": {"MLP": "MLP, R5", "Transformer": "Transformer, C60"},  # Transformer rows: --transformer-rows
+    "composition": {"MLP": "MLP, concat", "Transformer": "Transformer, add"},
 }
 TITLES = {
     "logvar": "Table 4 — log-variance initialisation of the codes",
@@ -22,7 +22,7 @@ COLS = [("fid", "FID ↓"), ("accuracy", "Acc ↑"), ("diversity", "Div →"), (
 PAPER_SETTINGS = ("The settings the paper adopts (its presets, appendix A.1/B.1), which its ablations argue for: "
                   "MLP — log σ² init 1, concat, R5; Transformer — log σ² init −10, add, C60; GMMs start from 15 "
                   "components with collapse detection (A.2). Our numbers are on a 6-action subset of the "
-                  "embedded DeepMimic set and are comparable with the published ones in trend only, not in value.")
+                  "embedded set and are comparable with the published ones in trend only, not in value.")
 RERUN = "PYTHONHASHSEED=0 python/.venv/bin/python -m inrmotion.evaluate.ablations"
 
 
