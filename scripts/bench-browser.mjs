@@ -355,12 +355,13 @@ const ratioRows = Object.entries(results.ratios).flatMap(([id, byLen]) =>
   }));
 const LEVER_LABELS = {
   shipped: 'shipped graph, app options (WASM, graph optimisation "all")',
+  shipped_mlp: 'shipped graph (with its τ table), app options (WASM, graph optimisation "all")',
   no_tau_table: 'same weights without the τ table (the per-frame W_τ·τ(t) product)',
   opt_basic: 'graphOptimizationLevel "basic"', opt_disabled: 'graphOptimizationLevel "disabled" (τ table not folded)',
   no_mem_pattern: 'enableMemPattern false', batch_fixed_1: 'freeDimensionOverrides { batch: 1 }', parallel_mode: 'executionMode "parallel"',
 };
 const leverRows = Object.entries(results.levers).flatMap(([key, byName]) =>
-  Object.entries(byName).map(([name, r]) => [`${key.replace('mlp_', 'MLP, ').replace('transformer_', 'Transformer, ')} frames: ${name === 'shipped' && key.startsWith('mlp') ? LEVER_LABELS.shipped.replace('graph', 'graph (with its τ table)') : LEVER_LABELS[name] ?? name}`, `${f(r.median)} ms (best ${f(r.min)} ms; session ${f(r.create_ms, 0)} ms)`, `${f(r.median / byName.shipped.median)}× (best ${f(r.min / byName.shipped.min)}×)`]));
+  Object.entries(byName).map(([name, r]) => [`${key.replace('mlp_', 'MLP, ').replace('transformer_', 'Transformer, ')} frames: ${LEVER_LABELS[name === 'shipped' && key.startsWith('mlp') ? 'shipped_mlp' : name] ?? name}`, `${f(r.median)} ms (best ${f(r.min)} ms; session ${f(r.create_ms, 0)} ms)`, `${f(r.median / byName.shipped.median)}× (best ${f(r.min / byName.shipped.min)}×)`]));
 const batchRows = Object.entries(results.batch_6_panels).map(([id, r]) => [`${dec(id)}: 6 panels × 60 frames as one batch of 6 (vs 6 runs)`, `${f(r.one_run_of_six_ms)} ms (vs ${f(r.six_runs_ms)} ms)`, `${f(r.one_run_of_six_ms / r.six_runs_ms)}×`]);
 const postRows = Object.entries(results.postprocess_ms).map(([L, r]) => [`JS 6D → matrix + FK after the decoder, ${L} frames`, `${f(r.median, 3)} ms`, '—']);
 // Where a cold load's time goes: median over the fresh contexts of each mark / file time.

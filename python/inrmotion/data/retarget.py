@@ -95,6 +95,14 @@ def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(3) + K + K @ K / (1 + c)
 
 
+def local_rotations(G: np.ndarray, parents: list[int]) -> np.ndarray:
+    """Global rotations [T, J, 3, 3] → local ones: R_j = G_parentᵀ · G_j (the root keeps its global)."""
+    R = G.copy()
+    for j in range(1, len(parents)):
+        R[:, j] = np.swapaxes(G[:, parents[j]], -1, -2) @ G[:, j]
+    return R
+
+
 def humanoid_mapping(names: list[str]) -> dict[str, int | None]:
     """Humanoid limb/root joint name → source joint index (None where not found), plus '<side>_toe'."""
     m: dict[str, int | None] = {"root": find_joint(names, "root")}
@@ -149,9 +157,7 @@ def retarget_to_humanoid(src: Skeleton, rotations: np.ndarray, root: np.ndarray,
     P, G = src.fk(rotations, root, return_global=True)
     idx = [m[n] for n in tgt.joint_names]
     Gt = G[:, idx] @ A  # [T, 15, 3, 3]
-    Rt = Gt.copy()
-    for j in range(1, tgt.num_joints):
-        Rt[:, j] = np.swapaxes(Gt[:, tgt.parents[j]], -1, -2) @ Gt[:, j]
+    Rt = local_rotations(Gt, tgt.parents)
     hs = Xs[m["root"], 1] - Xs[m["left_ankle"], 1]
     ht = Xt[ti("root"), 1] - Xt[ti("left_ankle"), 1]
     return Rt, P[:, m["root"]] * (ht / hs)
@@ -226,9 +232,7 @@ def positions_to_humanoid(P: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndar
         knee_axis = G[:, ti(f"{side}_knee")] @ z
         align(f"{side}_ankle", f"{side}_toe", knee_axis, z, rest_child=f"{side}_toe")
         G[:, ti(f"{side}_wrist")] = G[:, ti(f"{side}_elbow")]
-    R = G.copy()
-    for j in range(1, tgt.num_joints):
-        R[:, j] = np.swapaxes(G[:, tgt.parents[j]], -1, -2) @ G[:, j]
+    R = local_rotations(G, tgt.parents)
     # The humanoid's root sits between its hips; legs (thigh + shin) set the scale
     leg_src = np.median(sum(np.linalg.norm(P[f"{s}_{b}"] - P[f"{s}_{a}"], axis=-1)
                             for s in ("left", "right") for a, b in (("hip", "knee"), ("knee", "ankle"))) / 2)

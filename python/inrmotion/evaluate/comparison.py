@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 
 from inrmotion.errors import UserError
-from inrmotion.evaluate.report import _complete_cell, _novelty_cell, atomic_write_text, cell, decoder_label, table
+from inrmotion.evaluate.report import (_complete_cell, _novelty_cell, atomic_write_text, cell, dataset_caption,
+                                       decoder_label, table)
 
 COLUMNS = [("fid", "FID ↓", 3), ("accuracy", "Accuracy ↑", 3), ("diversity", "Diversity →", 3),
            ("multimodality", "Multimodality →", 3)]
@@ -49,9 +50,8 @@ def comparison_markdown(results: list[dict], files: list[str]) -> str:
     recon_rows = [[decoder_label(r["decoder"])] + [f"{cell(r['length_bins']['reconstructed'][b]['accuracy'], 3)} / "
                                                    f"{cell(r['length_bins']['reconstructed'][b]['fid'], 2)}" for b in bins]
                   for r in results]
-    d = first["dataset"]
     text = [
-        f"Embedded set (DeepMimic + CMU clips, {d['num_sequences']} sequences, {len(d['actions'])} actions), our recognizer, "
+        f"{dataset_caption(first['dataset'])}, our recognizer, "
         f"{'/'.join(map(str, reps))} replications (mean ± 95% CI), one generated motion per real sequence at its "
         "real length (INR: the run's GMMs; ACTOR: z ~ N(0, I) + its action bias, same seeds). Written by "
         "`python -m inrmotion.evaluate.comparison` from " + ", ".join(f"`{f}`" for f in files) + ".", "",

@@ -331,6 +331,13 @@ def decoder_label(dec: dict) -> str:
     return f"INR-Motion {dec['architecture']} ({dec['preset']})"
 
 
+def dataset_caption(d: dict) -> str:
+    """The results tables' dataset: 'Embedded set (DeepMimic + CMU clips, N sequences, A actions)', or the
+    dataset's own name for HumanAct12 / BVH runs."""
+    what = "Embedded set (DeepMimic + CMU clips, " if d["name"] == "deepmimic" else f"Dataset {d['name']} ("
+    return f"{what}{d['num_sequences']} sequences, {len(d['actions'])} actions)"
+
+
 def summary_markdown(results: list[dict]) -> str:
     """The short results table (ours vs the real row; the paper's HumanAct12 numbers labelled as such)."""
     cols = [("fid", 3), ("accuracy", 3), ("diversity", 3), ("multimodality", 3), ("mms", 3)]
@@ -346,8 +353,7 @@ def summary_markdown(results: list[dict]) -> str:
             rows.append(["↳ replay of its training posteriors"]
                         + [cell(res["rows"]["replay"][m], d) for m, d in cols]
                         + [_complete_cell(res, "replay"), _novelty_cell(res, "replay")])
-    d = results[0]["dataset"]
-    text = [f"Embedded set (DeepMimic + CMU clips, {d['num_sequences']} sequences, {len(d['actions'])} actions), our recognizer, "
+    text = [f"{dataset_caption(results[0]['dataset'])}, our recognizer, "
             f"{results[0]['protocol']['replications']} replications (mean ± 95% CI); details in "
             "reports/<run>.md and docs/evaluation.md.", "",
             table(["", "FID ↓", "Accuracy ↑", "Diversity →", "Multimodality →", "MMS →",

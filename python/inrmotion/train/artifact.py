@@ -18,7 +18,7 @@ MODEL_FILE = "model.pt"
 CHECKPOINT_FILE = "checkpoint.pt"
 # Kept by a packed folder: they describe how the state was made and what fit chose
 RUN_FILES = ("config.json", "summary.json", "losses.jsonl")
-# What a packed folder keeps of an INR run's state (an ACTOR run keeps "model" instead of the codes)
+# What fit / export / evaluate need of an INR run's state (an ACTOR run has "model" instead of the codes)
 PACKED_KEYS = ("epoch", "train_seconds", "config", "dataset_fingerprint", "decoder", "sequence_codes",
                "action_codes")
 TRAINING_ONLY_KEYS = ("optimisers", "optimizer", "rng")  # resume needs them; fit/export/evaluate do not

@@ -15,6 +15,7 @@ from torch.nn.utils import clip_grad_norm_
 from inrmotion.errors import UserError
 from inrmotion.train.batches import PackedMotions, length_buckets, temporal_batch
 from inrmotion.train.checkpoint import atomic_write_json, load_checkpoint, save_checkpoint
+from inrmotion.train.artifact import MODEL_FILE
 from inrmotion.train.losses import KL_TERMS, reconstruction_terms, total_loss
 from inrmotion.train.model_state import RunModel
 from inrmotion.train.reconstruction import reconstruction_errors
@@ -71,7 +72,7 @@ class Trainer:
         config_path = self.out / "config.json"
         if resume:
             if not self.checkpoint_path.is_file():
-                packed = (self.out / "model.pt").is_file()
+                packed = (self.out / MODEL_FILE).is_file()
                 raise UserError(f"{self.checkpoint_path}: --resume given but there is no checkpoint; "
                                 + ("the folder holds a packed run (model.pt, no optimiser state), which cannot "
                                    "resume: train into a new --out folder" if packed else "start without --resume"))
@@ -86,7 +87,7 @@ class Trainer:
             if self.checkpoint_path.exists():
                 raise UserError(f"{self.out}: already holds a run (checkpoint.pt); pass --resume to continue "
                                 "it or choose another --out folder")
-            if (self.out / "model.pt").exists():
+            if (self.out / MODEL_FILE).exists():
                 raise UserError(f"{self.out}: already holds a packed run (model.pt); choose another --out folder")
             if self.writes_files:
                 (self.out / "losses.jsonl").write_text("")

@@ -35,19 +35,22 @@ declare global {
 }
 
 export function installDecoderBench(ort: Promise<OrtModule>, skeleton: Skeleton): void {
+  /** A contender's session, and the ms its creation and warm-up took (the download not included). */
   const open = async (c: BenchContender, codeDim: number, outputDim: number) => {
     const bytes = new Uint8Array(await (await fetch(c.url)).arrayBuffer());
-    return DecoderSession.create(await ort, bytes, { codeDim, outputDim }, c.url, 60, c.options);
+    const runtime = await ort;
+    const t0 = performance.now();
+    const session = await DecoderSession.create(runtime, bytes, { codeDim, outputDim }, c.url, 60, c.options);
+    return { session, createMs: performance.now() - t0 };
   };
   window.inrMotionBench = {
     async compare(contenders, codeDim, outputDim, frames, runs) {
       const sessions = [];
       const createMs: Record<string, number> = {};
       for (const c of contenders) {
-        const bytes = new Uint8Array(await (await fetch(c.url)).arrayBuffer());
-        const t0 = performance.now();
-        sessions.push(await DecoderSession.create(await ort, bytes, { codeDim, outputDim }, c.url, 60, c.options));
-        createMs[c.name] = performance.now() - t0;
+        const opened = await open(c, codeDim, outputDim);
+        sessions.push(opened.session);
+        createMs[c.name] = opened.createMs;
       }
       const t = Float32Array.from({ length: frames }, (_, i) => i);
       const codes = contenders.map((c) => new Float32Array((c.batch ?? 1) * codeDim).fill(0.1));
@@ -62,7 +65,7 @@ export function installDecoderBench(ort: Promise<OrtModule>, skeleton: Skeleton)
       return { times: out, createMs };
     },
     async postprocess(url, codeDim, outputDim, frames, runs) {
-      const session = await open({ name: 'post', url }, codeDim, outputDim);
+      const { session } = await open({ name: 'post', url }, codeDim, outputDim);
       const { motion } = await session.decode(new Float32Array(codeDim).fill(0.1), frames);
       await session.release();
       const out: number[] = [];
