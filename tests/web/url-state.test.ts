@@ -14,10 +14,10 @@ const cat: Catalogue = {
 describe('URL state', () => {
   it('round-trips every valid state', () => {
     const states: AppState[] = [
-      { action: 'walk', length: 60, seed: 3, decoder: 'mlp', view: 'single', preset: 'fig4', panels: 4 },
-      { action: 'cartwheel', length: 90, seed: 4294967295, decoder: 'transformer', view: 'compare', preset: 'seeds', panels: 6 },
-      { action: 'walk', length: 32, seed: 0, decoder: 'transformer', view: 'compare', preset: 'real', panels: 4 },
-      { action: 'cartwheel', length: 40, seed: 17, decoder: 'mlp', view: 'gallery', preset: 'fig4', panels: 4 },
+      { action: 'walk', length: 60, seed: 3, decoder: 'mlp', view: 'single', preset: 'fig4', panels: 4, figure: 'body' },
+      { action: 'cartwheel', length: 90, seed: 4294967295, decoder: 'transformer', view: 'compare', preset: 'seeds', panels: 6, figure: 'sticks' },
+      { action: 'walk', length: 32, seed: 0, decoder: 'transformer', view: 'compare', preset: 'real', panels: 4, figure: 'both' },
+      { action: 'cartwheel', length: 40, seed: 17, decoder: 'mlp', view: 'gallery', preset: 'fig4', panels: 4, figure: 'sticks' },
     ];
     for (const s of states) {
       const { state, notices } = resolveState(`?${serialiseState(s)}`, cat);
@@ -88,9 +88,19 @@ describe('URL state', () => {
   });
 
   it('a link carries the preset only in the compare view, and panels only for the seeds preset', () => {
-    const base: AppState = { action: 'walk', length: 60, seed: 3, decoder: 'mlp', view: 'single', preset: 'seeds', panels: 5 };
+    const base: AppState = { action: 'walk', length: 60, seed: 3, decoder: 'mlp', view: 'single', preset: 'seeds', panels: 5, figure: 'body' };
     expect(serialiseState(base)).toBe('action=walk&length=60&seed=3&decoder=mlp&view=single');
     expect(serialiseState({ ...base, view: 'compare', preset: 'real' })).toBe('action=walk&length=60&seed=3&decoder=mlp&view=compare&preset=real');
     expect(serialiseState({ ...base, view: 'compare' })).toBe('action=walk&length=60&seed=3&decoder=mlp&view=compare&preset=seeds&panels=5');
+  });
+
+  it('figure=body|sticks|both: parsed, written only when not the default, anything else corrected with a notice', () => {
+    for (const f of ['body', 'sticks', 'both'] as const) expect(resolveState(`?figure=${f}`, cat)).toEqual({ state: { ...defaultState(cat), figure: f }, notices: [] });
+    const base = defaultState(cat);
+    expect(serialiseState(base)).not.toContain('figure');
+    expect(serialiseState({ ...base, figure: base.figure === 'sticks' ? 'both' : 'sticks' })).toMatch(/&figure=(sticks|both)$/);
+    const { state, notices } = resolveState('?figure=mesh', cat);
+    expect(state.figure).toBe(base.figure);
+    expect(notices).toEqual([`Unknown figure "mesh" in the URL; drawing "${base.figure}" (available: body, sticks, both).`]);
   });
 });

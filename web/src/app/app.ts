@@ -65,6 +65,7 @@ export class App {
     this.rig = new CameraRig(viewport);
     this.rig.controls.addEventListener('change', () => (this.dirty = true));
     this.view = new PanelView(renderer, createStage(), this.rig, byId('panels-overlay'), generator.model.skeleton, () => this.invalidate());
+    this.view.setFigure(this.state.figure);
     this.controls = new Controls(this.manifest.actions, this.manifest.decoders, generator.model.fps, (c, o) => this.update(c, o?.debounce ?? false), Boolean(this.manifest.real_samples));
     this.playback = new PlaybackBar(this.clock);
     this.clock.fps = generator.model.fps;
@@ -81,6 +82,7 @@ export class App {
       resetFrameTimes: () => this.stats.reset(),
       benchDecode: (d, f, n) => this.benchDecode(d, f, n),
       benchSample: (d, a, l, n) => this.benchSample(d, a, l, n),
+      figureBounds: () => this.view.figureBounds(),
     });
     this.controls.render(this.state, this.availability());
     this.writeUrl();
@@ -123,6 +125,11 @@ export class App {
     this.state = { ...this.state, ...change };
     this.controls.render(this.state, this.availability());
     this.writeUrl();
+    if (change.figure) {
+      this.view.setFigure(change.figure);
+      this.dirty = true;
+      if (Object.keys(change).length === 1) return; // display only: the motions stay
+    }
     clearTimeout(this.timer);
     if (debounce) this.timer = setTimeout(() => this.regenerateNow(), DEBOUNCE_MS);
     else this.regenerateNow();

@@ -30,6 +30,8 @@ export interface Probe {
   /** Bench hooks: raw decoder and sampler timings (ms per call), outside the UI. */
   benchDecode: (decoder: string, frames: number, runs: number) => Promise<number[]>;
   benchSample: (decoder: string, action: string, length: number, runs: number) => Promise<number>;
+  /** Each panel's figure on the canvas (CSS px from its top left), from the pose last drawn; null if none. */
+  figureBounds: () => ({ x: number; y: number; w: number; h: number } | null)[];
   /** ms from the app's start to the first motion on screen. */
   loadMs: number | null;
   /** performance.now() (ms since navigation start) at the first animation frame that drew a motion. */

@@ -55,9 +55,22 @@ export class SkeletonFigure extends Group {
     this.add(this.shadow, this.bones, this.joints);
   }
 
+  /** Hides the bones and joints but keeps the contact shadow (the body view draws its own figure). */
+  set sticksVisible(on: boolean) {
+    this.joints.visible = this.bones.visible = on;
+  }
+
+  get sticksVisible(): boolean {
+    return this.joints.visible;
+  }
+
   /** points: [numJoints (+ numEnds when withEnds), 3] world positions of one display frame. */
   update(points: Float32Array, withEnds: boolean): void {
     const count = this.numJoints + (withEnds ? this.numEnds : 0);
+    if (!this.joints.visible) {
+      this.shadow.update(points, count);
+      return;
+    }
     for (let i = 0; i < count; i++) {
       const r = this.radii[i]!;
       this.m.makeScale(r, r, r).setPosition(points[i * 3]!, points[i * 3 + 1]!, points[i * 3 + 2]!);

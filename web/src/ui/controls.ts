@@ -5,8 +5,8 @@
 import type { ActionInfo, DecoderInfo } from '../manifest/schema';
 import { PRESET_LABELS } from '../views/presets';
 import { byId, el } from './dom';
-import { MAX_PANELS, MAX_SEED, MIN_PANELS, PRESETS, VIEWS } from './url-state';
-import type { AppState, Preset, View } from './url-state';
+import { FIGURES, MAX_PANELS, MAX_SEED, MIN_PANELS, PRESETS, VIEWS } from './url-state';
+import type { AppState, Figure, Preset, View } from './url-state';
 
 export type StateChange = (change: Partial<AppState>, opts?: { debounce?: boolean }) => void;
 
@@ -28,6 +28,7 @@ export class Controls {
   private readonly decoders: HTMLInputElement[] = [];
   private readonly presets: HTMLButtonElement[] = [];
   private readonly tabs = [...document.querySelectorAll<HTMLButtonElement>('.view-tab')];
+  private readonly figures = [...document.querySelectorAll<HTMLInputElement>('#figures input')];
   private state!: AppState;
 
   constructor(
@@ -96,6 +97,10 @@ export class Controls {
       else this.panels.value = String(this.state.panels);
     });
 
+    for (const f of this.figures) {
+      f.addEventListener('change', () => f.checked && (FIGURES as readonly string[]).includes(f.value) && this.change({ figure: f.value as Figure }));
+    }
+
     for (const tab of this.tabs) {
       tab.addEventListener('click', () => {
         const v = tab.dataset['view'];
@@ -131,6 +136,7 @@ export class Controls {
     }
     for (const b of this.presets) b.setAttribute('aria-pressed', String(state.view === 'compare' && b.dataset['preset'] === state.preset));
     this.panels.value = String(state.panels);
+    for (const f of this.figures) f.checked = f.value === state.figure;
     for (const t of this.tabs) t.setAttribute('aria-pressed', String(t.dataset['view'] === state.view));
     document.body.dataset['view'] = state.view;
   }

@@ -7,6 +7,10 @@ export const VIEWS = ['single', 'compare', 'gallery'] as const;
 export type View = (typeof VIEWS)[number];
 export const PRESETS = ['fig4', 'decoders', 'seeds', 'real', 'actor'] as const;
 export type Preset = (typeof PRESETS)[number];
+export const FIGURES = ['body', 'sticks', 'both'] as const;
+export type Figure = (typeof FIGURES)[number];
+/** What a figure is drawn as when the URL does not say (chosen by looking: docs/web.md, "The body"). */
+export const DEFAULT_FIGURE: Figure = 'body';
 export const MAX_SEED = 0xffffffff;
 export const MIN_PANELS = 2;
 export const MAX_PANELS = 6;
@@ -20,6 +24,8 @@ export interface AppState {
   preset: Preset;
   /** Panels of the "seeds" preset (2–6). */
   panels: number;
+  /** Display only (no regeneration): the body, the sticks, or both. */
+  figure: Figure;
 }
 
 /** What the model offers, for validation. */
@@ -45,6 +51,7 @@ export function defaultState(cat: Catalogue): AppState {
     view: 'single',
     preset: 'fig4',
     panels: 4,
+    figure: DEFAULT_FIGURE,
   };
 }
 
@@ -107,6 +114,12 @@ export function resolveState(search: string, cat: Catalogue): Resolved {
     if (isWhole(panels) && n >= MIN_PANELS && n <= MAX_PANELS) state.panels = n;
     else notices.push(`Panels "${panels}" must be a whole number from ${MIN_PANELS} to ${MAX_PANELS}; using ${state.panels}.`);
   }
+
+  const figure = q.get('figure');
+  if (figure !== null) {
+    if ((FIGURES as readonly string[]).includes(figure)) state.figure = figure as Figure;
+    else notices.push(`Unknown figure "${figure}" in the URL; drawing "${state.figure}" (available: ${FIGURES.join(', ')}).`);
+  }
   return { state, notices };
 }
 
@@ -123,5 +136,6 @@ export function serialiseState(state: AppState): string {
     q.set('preset', state.preset);
     if (state.preset === 'seeds') q.set('panels', String(state.panels));
   }
+  if (state.figure !== DEFAULT_FIGURE) q.set('figure', state.figure);
   return q.toString();
 }

@@ -3,14 +3,14 @@
  * its own figure is drawn from the shared camera at the shared clock's time. Single, compare and gallery
  * views are this with 1, 2–6 or one-per-action cells.
  */
-import type { Scene, WebGLRenderer } from 'three';
+import { Vector3, type Scene, type WebGLRenderer } from 'three';
 import { downloadClip, type DownloadFormat } from '../export/download';
 import type { GeneratedMotion, Motion } from '../generator/motion-generator';
 import type { Skeleton } from '../kinematics/skeleton';
 import { durationOf, poseAt } from '../player/interpolate';
 import type { CameraRig } from '../scene/camera-rig';
+import { PanelFigure, type FigureMode } from '../scene/figure';
 import { RootTrail } from '../scene/root-trail';
-import { SkeletonFigure } from '../scene/skeleton-figure';
 
 export type ViewMode = 'single' | 'compare' | 'gallery';
 
@@ -24,10 +24,12 @@ interface Panel {
   spec: PanelSpec;
   el: HTMLElement;
   status: HTMLElement;
-  figure: SkeletonFigure;
+  figure: PanelFigure;
   trail: RootTrail;
   motion: Motion | null;
   pose: Float32Array;
+  /** Points of `pose` last drawn (joints, plus end sites when the motion has them). */
+  drawn: number;
   ax: number;
   az: number;
 }
@@ -35,6 +37,7 @@ interface Panel {
 export class PanelView {
   private panels: Panel[] = [];
   private readonly numPoints: number;
+  private figureMode: FigureMode = 'sticks';
 
   constructor(
     private readonly renderer: WebGLRenderer,
@@ -89,14 +92,47 @@ export class PanelView {
       status.textContent = 'Generating…';
       el.append(label, status);
       this.overlay.append(el);
-      const figure = new SkeletonFigure(this.skeleton);
+      const figure = new PanelFigure(this.skeleton, this.figureMode);
       const trail = new RootTrail();
       figure.visible = trail.visible = false;
       this.scene.add(figure, trail);
-      return { spec, el, status, figure, trail, motion: null, pose: new Float32Array(this.numPoints * 3), ax: 0, az: 0 };
+      return { spec, el, status, figure, trail, motion: null, pose: new Float32Array(this.numPoints * 3), drawn: 0, ax: 0, az: 0 };
     });
     // Compile the figures' shaders now, while motions are still being generated, not at their first frame.
     this.renderer.compile(this.scene, this.rig.camera);
+  }
+
+  /** Body, sticks or both in every panel; shaders for a new mode are compiled at once. */
+  setFigure(mode: FigureMode): void {
+    if (mode === this.figureMode) return;
+    this.figureMode = mode;
+    for (const p of this.panels) p.figure.setMode(mode);
+    if (this.panels.length) this.renderer.compile(this.scene, this.rig.camera);
+  }
+
+  /**
+   * Where each panel's figure is on the canvas (CSS pixels from the canvas's top left), from its current
+   * pose projected through the camera it was drawn with; null for panels that show nothing.
+   */
+  figureBounds(): ({ x: number; y: number; w: number; h: number } | null)[] {
+    const canvas = this.renderer.domElement.getBoundingClientRect();
+    const v = new Vector3();
+    return this.panels.map((p) => {
+      if (!p.motion || !p.drawn) return null;
+      const cell = p.el.getBoundingClientRect();
+      let [x0, y0, x1, y1] = [Infinity, Infinity, -Infinity, -Infinity];
+      const zoom = this.overlay.dataset['mode'] === 'gallery' ? 0.72 : 1;
+      this.rig.withOffset(p.ax, p.az, cell.width / cell.height, () => {
+        this.rig.camera.updateMatrixWorld();
+        for (let i = 0; i < p.drawn; i++) {
+          v.fromArray(p.pose, i * 3).project(this.rig.camera);
+          const sx = cell.left - canvas.left + ((v.x + 1) / 2) * cell.width;
+          const sy = cell.top - canvas.top + ((1 - v.y) / 2) * cell.height;
+          [x0, y0, x1, y1] = [Math.min(x0, sx), Math.min(y0, sy), Math.max(x1, sx), Math.max(y1, sy)];
+        }
+      }, zoom);
+      return { x: x0, y: y0, w: x1 - x0, h: y1 - y0 };
+    });
   }
 
   setMotion(index: number, motion: Motion): void {
@@ -184,6 +220,7 @@ export class PanelView {
       if (p.motion) {
         const withEnds = poseAt(p.motion, seconds, this.skeleton.numJoints, this.skeleton.endSites.length, p.pose);
         p.figure.update(p.pose, withEnds);
+        p.drawn = withEnds ? this.numPoints : this.skeleton.numJoints;
         p.figure.visible = true;
         p.trail.visible = showTrail;
         rx = p.pose[0]!;
