@@ -56,7 +56,7 @@ done
 
 log "exporting -> $OUT"
 "$PY" -m inrmotion export --run "$RUNS/default-mlp" --run "$RUNS/default-transformer" \
-  --actor-run "$RUNS/default-actor" --out "$OUT" --name default
+  --actor-run "$RUNS/default-actor" --out "$OUT" --name default --force --replace-shipped
 log "test vectors -> $VECTORS/"
 "$PY" -m inrmotion.export.vectors --model "$OUT" --out "$VECTORS"
 

@@ -204,7 +204,7 @@ def test_bad_input_leaves_the_output_folder_unchanged(exported, tmp_path, capsys
         argv = [mlp, mlp]
     else:
         argv = [tmp_path / "missing"]
-    args = ["export", "--out", str(target)]
+    args = ["export", "--out", str(target), "--force"]
     for r in argv:
         args += ["--run", str(r)]
     assert main(args) == 2

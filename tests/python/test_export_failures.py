@@ -149,7 +149,7 @@ def test_parity_failure_inside_staging_leaves_the_folder_untouched(runs, shipped
         return export_decoder(decoder, path, code_dim)
 
     monkeypatch.setattr(bundle, "export_decoder", export_transformer_without_root_time_term)
-    args = ["export", "--out", str(shipped), "--run", str(runs[0]), "--run", str(runs[1])]
+    args = ["export", "--force", "--out", str(shipped), "--run", str(runs[0]), "--run", str(runs[1])]
     assert main(args) == 2
     err = capsys.readouterr().err
     assert "transformer/decoder.onnx: ONNX differs from torch by" in err and "at T = 17" in err, err

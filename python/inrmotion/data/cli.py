@@ -44,6 +44,7 @@ def register(subparsers) -> None:
     prev = sub.add_parser("preview", help="write a PNG contact sheet of stick figures (one row per action)")
     _add_dataset_args(prev)
     prev.add_argument("--out", required=True, help="output PNG path")
+    prev.add_argument("--force", action="store_true", help="replace --out if it already exists")
     prev.add_argument("--poses", type=int, default=6, help="poses per row (default 6)")
     prev.add_argument("--per-class", type=int, default=1, help="sequences per action (default 1)")
     prev.add_argument("--match", default=None,
@@ -65,7 +66,9 @@ def _preview(args) -> int:
 
     if args.poses < 1 or args.per_class < 1:
         raise UserError("--poses and --per-class must be at least 1")
-    check_out_path(args.out)  # before the (seconds-long) build
+    from inrmotion.outputs import check_file_out
+
+    check_file_out(check_out_path(args.out), force=args.force)  # before the (seconds-long) build
     ds = load_dataset(args.dataset, path=args.path, seed=args.seed, options=bvh_options(args))
     out = contact_sheet(ds, args.out, poses=args.poses, per_class=args.per_class, seed=args.seed, match=args.match)
     print(f"wrote {out}")

@@ -22,6 +22,15 @@ def cmd_recognizer_train(args) -> int:
     from inrmotion.evaluate.recognizer import save_recognizer
     from inrmotion.evaluate.recognizer_train import RecognizerTrainConfig, train_recognizer
 
+    from inrmotion.errors import UserError
+    from inrmotion.outputs import check_file_out
+
+    if args.out and Path(args.out).suffix == ".json":
+        raise UserError(f"--out {args.out}: the recognizer is a .pt file (its .json description is written beside "
+                        "it); give a name ending in .pt")
+    if args.out:  # before anything loads; the default name depends on the dataset, checked once it is known
+        for path in (Path(args.out), Path(args.out).with_suffix(".json")):
+            check_file_out(path, force=args.force)
     _setup(args.threads)
     if args.run:
         from inrmotion.train.run import load_run
@@ -31,9 +40,12 @@ def cmd_recognizer_train(args) -> int:
         from inrmotion.data import load_dataset
 
         dataset = load_dataset(args.dataset, args.dataset_path, args.dataset_seed)
+    out = Path(args.out) if args.out else default_recognizer_path(dataset.name)
+    if not args.out:
+        for path in (out, out.with_suffix(".json")):  # before the (minutes-long) training
+            check_file_out(path, force=args.force, flag="recognizer")
     cfg = RecognizerTrainConfig(epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
     rec = train_recognizer(dataset, cfg)
-    out = Path(args.out) if args.out else default_recognizer_path(dataset.name)
     save_recognizer(rec, out)
     print(f"inrmotion recognizer train: {dataset.name} ({len(dataset)} sequences, fingerprint "
           f"{rec.meta['dataset_fingerprint'][:12]}), training accuracy {rec.meta['train_accuracy']:.4f}, "
@@ -47,7 +59,11 @@ def cmd_evaluate(args) -> int:
     from inrmotion.evaluate.recognizer import load_recognizer
     from inrmotion.evaluate.report import write_report
     from inrmotion.train.actor_run import is_actor_run, load_any_run
+    from inrmotion.outputs import check_file_out
 
+    name = args.name or Path(args.run).name
+    for suffix in (".json", ".md"):  # before anything loads: the protocol takes minutes
+        check_file_out(Path(args.out) / f"{name}{suffix}", force=args.force, flag="report")
     _setup(args.threads)
     cfg = EvalConfig(replications=args.replications, seed=args.seed, diversity_pairs=args.diversity_pairs,
                      multimodality_pairs=args.multimodality_pairs).validate()
@@ -61,7 +77,6 @@ def cmd_evaluate(args) -> int:
     recognizer = load_recognizer(rec_path)
     recognizer.check_dataset(run.dataset, str(rec_path), args.run)  # fail before any sampling
     result = evaluate(run, gmms, recognizer, cfg)
-    name = args.name or Path(args.run).name
     js, md = write_report(result, Path(args.out), name, title=args.title)
     for w in result["warnings"]:
         print(f"warning: {w}")
@@ -80,6 +95,10 @@ def cmd_evaluate(args) -> int:
 def cmd_ablations(args) -> int:
     from inrmotion.evaluate.ablations import AblationConfig, run_ablations
 
+    from inrmotion.outputs import check_file_out
+
+    for path in (Path(args.out), Path(args.out).with_suffix(".json")):
+        check_file_out(path, force=args.force)
     _setup(args.threads)
     run_ablations(AblationConfig(out=Path(args.out), only=args.only, replications=args.replications))
     return 0
@@ -103,6 +122,7 @@ def register(sub) -> None:
     t.add_argument("--seed", type=int, default=rc.seed)
     t.add_argument("--threads", type=int, default=1)
     t.add_argument("--out", default=None, help="artifact path (default reports/recognizer-<dataset>.pt)")
+    t.add_argument("--force", action="store_true", help="replace the artifact (and its .json) if it exists")
     t.set_defaults(func=cmd_recognizer_train)
 
     ec = EvalConfig()
@@ -117,6 +137,7 @@ def register(sub) -> None:
     e.add_argument("--seed", type=int, default=ec.seed)
     e.add_argument("--threads", type=int, default=1)
     e.add_argument("--out", default="reports", help="report folder (default reports/)")
+    e.add_argument("--force", action="store_true", help="replace the report's .json/.md if they exist")
     e.add_argument("--name", default=None, help="report file name without extension (default: the run's name)")
     e.add_argument("--title", default=None)
     e.set_defaults(func=cmd_evaluate)
@@ -125,5 +146,6 @@ def register(sub) -> None:
     a.add_argument("--out", default="reports/ablations.md")
     a.add_argument("--only", action="append", help="run only this table: gmm, logvar, composition, temporal")
     a.add_argument("--replications", type=int, default=5)
+    a.add_argument("--force", action="store_true", help="replace --out (and its .json) if they exist")
     a.add_argument("--threads", type=int, default=1)
     a.set_defaults(func=cmd_ablations)

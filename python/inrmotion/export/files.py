@@ -11,6 +11,8 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
+from inrmotion.errors import UserError
+
 
 def sha256_file(path: Path) -> str:
     h = hashlib.sha256()
@@ -45,20 +47,33 @@ def write_json(path: Path, data, indent: int | None = None) -> None:
 @contextmanager
 def staged_folder(out: Path):
     """Yield a temporary sibling of `out` to fill; on success it replaces `out` by renames, on any error it is
-    deleted and `out` is left exactly as it was."""
-    out = Path(out)
+    deleted and `out` is left exactly as it was. No hidden `.<name>.export-*` / `.<name>.old-*` folder outlives
+    the call, whatever fails. Which `out` may be replaced is the caller's check (inrmotion.outputs)."""
+    out = Path(os.path.abspath(out))  # "." or "a/.." get their real name: the siblings are named after it
+    if out.parent == out:
+        raise UserError(f"{out}: cannot replace the file system's root; choose a folder inside it")
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.export-", dir=out.parent))
     try:
         yield tmp
+        os.chmod(tmp, 0o755)
+        if not (out.exists() or out.is_symlink()):
+            os.replace(tmp, out)
+            return
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+        try:
+            os.replace(out, old / out.name)
+        except BaseException:
+            old.rmdir()
+            raise
+        try:
+            os.replace(tmp, out)
+        except BaseException:
+            # Put the previous folder back; should even that fail, it stays in `old` rather than being deleted.
+            os.replace(old / out.name, out)
+            old.rmdir()
+            raise
+        shutil.rmtree(old, ignore_errors=True)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    os.chmod(tmp, 0o755)
-    if out.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-        os.replace(out, old / out.name)
-        os.replace(tmp, out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(tmp, out)

@@ -29,6 +29,10 @@ def cmd_generate(args) -> int:
     if args.count < 1:
         raise UserError(f"--count {args.count}: use a positive number of motions")
     paths = numbered(Path(args.out), args.count)  # a bad extension fails before the run loads
+    from inrmotion.outputs import check_file_out
+
+    for path in paths:  # every file of --count before the first is written
+        check_file_out(path, force=args.force)
     run = load_run(Path(args.run))
     for i, path in enumerate(paths):
         result = generate(Path(args.run), args.action, args.length, args.seed + i, run=run)
@@ -86,6 +90,7 @@ def register(sub) -> None:
     q.add_argument("--out", required=True,
                    help="output file, format from the extension: .npz (joints, rotations, root, motion, fps, "
                         "metadata), .bvh or .glb (animated armature; docs/artifacts.md, 'Motion files')")
+    q.add_argument("--force", action="store_true", help="replace --out files that already exist")
     q.add_argument("--count", type=int, default=1,
                    help="motions to write, seeds --seed, --seed+1, …; several get an index suffix: "
                         "motion_000.bvh, motion_001.bvh, … (default 1)")

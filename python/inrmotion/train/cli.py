@@ -87,8 +87,12 @@ def cmd_train(args) -> int:
     if args.no_time_budget:
         cfg.time_budget_s = None
     cfg.validate()  # bad config -> clear error before loading anything
-    _process_setup(cfg.threads)
     out = Path(args.out or f"runs/{cfg.preset}")
+    if not args.resume:
+        from inrmotion.outputs import check_run_folder_out
+
+        check_run_folder_out(out)
+    _process_setup(cfg.threads)
     from inrmotion.train.distributed import world_from_environment
 
     world = world_from_environment()  # torchrun's processes; one process without it
