@@ -89,19 +89,27 @@ export class JointFrames {
     const kids = childPoints(this.skel);
     return Array.from({ length: this.skel.numJoints }, (_, j): Rule => {
       const t = this.targets(j, kids, withEnds);
-      let best = 0.2; // below this |sin| the pair is too close to collinear to fix a twist
-      let pair: [number, number] | null = null;
-      for (let i = 0; i < t.length; i++) {
-        for (let k = i + 1; k < t.length; k++) {
-          const s = this.restVector(j, t[i]!, this.u).normalize().cross(this.restVector(j, t[k]!, this.v).normalize()).length();
-          if (s > best) [best, pair] = [s, [t[i]!, t[k]!]];
+      // Direct children are rigid with each other under FK; ones looked through a zero-length bone are not,
+      // so a pair of direct children is preferred, and otherwise a direct child goes first (TRIAD keeps the
+      // first direction exact): every bone that is drawn then ends exactly on its child.
+      const direct = (c: number) => kids[j]!.includes(c);
+      const pairOf = (cands: number[]): [number, number] | null => {
+        let best = 0.2; // below this |sin| the pair is too close to collinear to fix a twist
+        let pair: [number, number] | null = null;
+        for (let i = 0; i < cands.length; i++) {
+          for (let k = i + 1; k < cands.length; k++) {
+            const s = this.restVector(j, cands[i]!, this.u).normalize().cross(this.restVector(j, cands[k]!, this.v).normalize()).length();
+            if (s > best) [best, pair] = [s, direct(cands[k]!) && !direct(cands[i]!) ? [cands[k]!, cands[i]!] : [cands[i]!, cands[k]!]];
+          }
         }
-      }
+        return pair;
+      };
+      const pair = pairOf(t.filter(direct)) ?? pairOf(t);
       if (pair) {
         basis(this.restVector(j, pair[0], this.u), this.restVector(j, pair[1], this.v), this.m);
         return { kind: 'triad', a: pair[0], b: pair[1], restBasisT: this.m.clone().transpose() };
       }
-      return t.length ? { kind: 'chain', target: t[0]! } : { kind: 'inherit' };
+      return t.length ? { kind: 'chain', target: t.find(direct) ?? t[0]! } : { kind: 'inherit' };
     });
   }
 
