@@ -15,6 +15,7 @@ from inrmotion.model.actor import ActorCVAE
 from inrmotion.train.actor_objective import actor_loss, actor_terms, actor_windows
 from inrmotion.train.batches import PackedMotions, fk_from_motion
 from inrmotion.train.checkpoint import atomic_write_json
+from inrmotion.train.determinism import determinism_context
 from inrmotion.train.trainer import Trainer
 
 PHASE = "train"  # losses.jsonl key of the epoch's terms (the INR runs have code_pass / decoder_pass)
@@ -96,7 +97,7 @@ class ActorTrainer(Trainer):
         summary = {"preset": self.cfg.preset, "epochs": self.epoch, "train_seconds": round(self.train_seconds, 1),
                    "dataset": {"name": self.dataset.name, "fingerprint": self.dataset.fingerprint(),
                                "num_sequences": self.packed.count},
-                   "reconstruction": self.evaluate()}
+                   "reconstruction": self.evaluate(), "determinism": determinism_context()}
         if self.out is not None:
             if self.plot:
                 from inrmotion.train.plot import plot_losses

@@ -15,6 +15,7 @@ from torch.nn.utils import clip_grad_norm_
 from inrmotion.errors import UserError
 from inrmotion.train.batches import PackedMotions, length_buckets, temporal_batch
 from inrmotion.train.checkpoint import atomic_write_json, load_checkpoint, save_checkpoint
+from inrmotion.train.determinism import determinism_context
 from inrmotion.train.artifact import MODEL_FILE
 from inrmotion.train.losses import KL_TERMS, reconstruction_terms, total_loss
 from inrmotion.train.model_state import RunModel
@@ -291,7 +292,9 @@ class Trainer:
         summary = {"preset": self.cfg.preset, "epochs": self.epoch, "train_seconds": round(self.train_seconds, 1),
                    "dataset": {"name": self.dataset.name, "fingerprint": self.dataset.fingerprint(),
                                "content_digest": self.dataset.content_digest(), "num_sequences": self.packed.count},
-                   "reconstruction": recon}
+                   "reconstruction": recon,
+                   # what the losses' bits depend on: a rerun repeats them only in this context
+                   "determinism": determinism_context()}
         if self.out is not None:
             if self.plot:
                 from inrmotion.train.plot import plot_losses
