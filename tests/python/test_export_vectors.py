@@ -95,6 +95,35 @@ def test_edge_vectors_are_current_and_right_by_hand():
     assert all(is_tie(read_spans(files[c["file"]]), c["length"]) for c in old["sampled_ties"])
 
 
+def test_sweep_vectors_are_current_and_cover_every_slider_length(manifest):
+    from inrmotion.export.model_vectors import SWEEP_SEEDS, sweep_vectors
+
+    fresh, old = sweep_vectors(MODEL, manifest)["rows"], _committed("sampling_sweep.json")["rows"]
+    assert [r[:5] for r in fresh] == [r[:5] for r in old], REGENERATE
+    np.testing.assert_allclose([r[5:] for r in fresh], [r[5:] for r in old], rtol=0, atol=1e-12, err_msg=REGENERATE)
+    gmm_decoders = [d for d in manifest["decoders"] if "prior" not in d]
+    expected = sum((a["max_length"] - a["min_length"] + 1) * len(SWEEP_SEEDS) for a in manifest["actions"])
+    assert len(old) == expected * len(gmm_decoders)
+
+
+def test_length_vectors_exercise_the_offset_bound():
+    """gmm_formats.json's length files hold cases where |ℓ − μ_ℓk| > √3 σ_ℓk for the drawn component, so the
+    browser's bound is pinned; the shipped sampling.json has a farthest-length case per action."""
+    formats = _committed("gmm_formats.json")
+    past = set()
+    for c in formats["cases"]:
+        g = formats["files"][c["file"]]
+        if g.get("conditioning") != "length":
+            continue
+        comp = g["intervals"][0]["components"][c["component"]]
+        ell = (c["clamped_length"] - g["length_standardisation"]["mean"]) / g["length_standardisation"]["scale"]
+        if abs(ell - comp["length_mean"]) > math.sqrt(3) * comp["length_scale"]:
+            past.add(c["file"])
+    assert past == {"length_full", "length_diag"}
+    lengths = {(c["decoder"], c["action"]) for c in _committed("sampling.json")["cases"]}
+    assert len(lengths) >= 2 * 15
+
+
 def test_decoder_and_fk_vectors_are_current(manifest):
     for build, name, key in ((decoder_vectors, "decoder.json", "motion"), (fk_vectors, "fk.json", "joints")):
         fresh, old = build(MODEL, manifest)["cases"], _committed(name)["cases"]
@@ -132,7 +161,9 @@ def _sample_by_hand(g: dict, case: dict) -> str:
     mean = np.frombuffer(base64.b64decode(iv["components"][k]["mean"]), dt).astype(float)
     if by_length and "slope" in iv["components"][k]:  # the conditional mean shifts along the slope
         slope = np.frombuffer(base64.b64decode(iv["components"][k]["slope"]), dt).astype(float)
-        mean = mean + slope * (ell - iv["components"][k]["length_mean"])
+        d = ell - iv["components"][k]["length_mean"]
+        bound = math.sqrt(3) * iv["components"][k]["length_scale"]  # §4b step 4: |d| ≤ √3 σ_ℓk
+        mean = mean + slope * min(max(d, -bound), bound)
     eps = rng.normals(D)
     beta = []
     if covariance == "diag":

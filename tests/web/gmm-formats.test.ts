@@ -32,7 +32,7 @@ describe('GMM forms of tests/vectors/gmm_formats.json', () => {
     expect([lf.minLength, lf.maxLength]).toEqual([30, 120]); // the slider's range: the one interval
     expect(lf.intervals[0]!.components.map((c) => [c.lengthMean, c.lengthScale, c.slope?.length])).toEqual([[-1.2, 0.5, 6], [0.4, 0.8, 6], [0, 1, 6]]);
     const ld = decodeGmm(gmmSchema.parse(vectors.files['length_diag']), 'length_diag');
-    expect(ld.intervals[0]!.components.every((c) => c.slope === null)).toBe(true);
+    expect(ld.intervals[0]!.components.map((c) => c.slope?.length)).toEqual([6, 6, 6]); // a diagonal file with slopes
   });
 
   for (const c of vectors.cases) {

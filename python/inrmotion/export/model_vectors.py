@@ -62,6 +62,56 @@ def _cases(manifest: dict) -> list[tuple[str, int]]:
     return out
 
 
+def farthest_length(gmm) -> int | None:
+    """The trained-range length whose standardised ℓ is most standard deviations from every component's
+    length mean: where §4b step 4's bound on d acts most (None for an interval file)."""
+    if gmm.conditioning != "length":
+        return None
+    from inrmotion.generative.sampler import standardised_length
+
+    iv = gmm.intervals[0]
+    lo, hi = gmm.spans[0][0], gmm.spans[-1][1]
+
+    def nearest_z(length: int) -> float:
+        ell = standardised_length(gmm, length)
+        return min(abs(ell - float(m)) / float(s) for m, s in zip(iv["length_means"], iv["length_scales"]))
+    return max(range(lo, hi + 1), key=nearest_z)
+
+
+def _gmm_cases(model: Path, manifest: dict, dec: dict) -> list[tuple[str, int]]:
+    """_cases plus, for each action, its farthest length (an untrained length where the bound acts)."""
+    extra = []
+    for a in manifest["actions"]:
+        far = farthest_length(read_gmm_file(Path(model) / dec["gmm"][a["name"]]["file"]))
+        if far is not None:
+            extra.append((a["name"], far))
+    return _cases(manifest) + extra
+
+
+def sweep_vectors(model: Path, manifest: dict) -> dict:
+    """Every integer length of every action's range, two seeds, each GMM decoder: component and β's first
+    values, so the browser's sampler is pinned at every slider position, untrained lengths included."""
+    rows = []
+    for dec in manifest["decoders"]:
+        if "prior" in dec:
+            continue
+        for a in manifest["actions"]:
+            gmm = read_gmm_file(Path(model) / dec["gmm"][a["name"]]["file"])
+            for length in range(a["min_length"], a["max_length"] + 1):
+                for seed in SWEEP_SEEDS:
+                    s = sample_code(gmm, length, seed, warn=False)
+                    rows.append([dec["id"], a["name"], length, seed, s.component, *_floats(s.beta[:SWEEP_BETA])])
+    return {"format_version": 1, "model": manifest["name"],
+            "description": "docs/sampling.md §4/§4b at every integer length of every action's slider range: rows "
+                           f"[decoder, action, length, seed, component, beta[0..{SWEEP_BETA - 1}]] for seeds "
+                           f"{list(SWEEP_SEEDS)}; component exactly, beta to ~1e-9.",
+            "rows": rows}
+
+
+SWEEP_SEEDS = (0, 1)
+SWEEP_BETA = 3
+
+
 def sampling_vectors(model: Path, manifest: dict) -> dict:
     skeleton = _skeleton(model)
     cases = []
@@ -69,7 +119,7 @@ def sampling_vectors(model: Path, manifest: dict) -> dict:
         if "prior" in dec:  # ACTOR samples no GMM: its draws are actor_prior.json's (docs/sampling.md §6)
             continue
         session = onnx_session(Path(model) / dec["onnx"]["file"])
-        for n, (action, length) in enumerate(_cases(manifest)):
+        for n, (action, length) in enumerate(_gmm_cases(model, manifest, dec)):
             gmm = read_gmm_file(Path(model) / dec["gmm"][action]["file"])
             seed = SEEDS[n % len(SEEDS)]
             with warnings.catch_warnings():
@@ -144,7 +194,8 @@ def write_model_vectors(model: Path, out: Path) -> list[str]:
 
     manifest = load_manifest(model)
     written = []
-    for name, build in (("sampling.json", sampling_vectors), ("fk.json", fk_vectors), ("decoder.json", decoder_vectors)):
+    for name, build in (("sampling.json", sampling_vectors), ("sampling_sweep.json", sweep_vectors),
+                        ("fk.json", fk_vectors), ("decoder.json", decoder_vectors)):
         write_json(Path(out) / name, build(Path(model), manifest), indent=None)
         written.append(name)
     return written

@@ -74,7 +74,9 @@ def gmm_format_vectors() -> dict:
     files["format_1_full"] = {k: v for k, v in files["full"].items() if k not in ("covariance", "conditioning")} \
         | {"format_version": 1}
     files["format_2_diag"] = {k: v for k, v in files["diag"].items() if k != "conditioning"} | {"format_version": 2}
-    # Length-conditional files (§4b): three components spread over the standardised length, one with weight 0
+    # Length-conditional files (§4b): three components spread over the standardised length, one with weight 0;
+    # both carry slopes (a diagonal file may), and lengths 30 and 120 lie past √3 σ_ℓk of the component they
+    # draw, so §4b step 4's bound on d is pinned for both factor kinds
     for name, covariance, dtype in (("length_full", "full", "float32"), ("length_diag", "diag", "float16")):
         base = fit(covariance)
         cov = np.concatenate([base.covariances, base.covariances[:1]])
@@ -82,13 +84,15 @@ def gmm_format_vectors() -> dict:
                              covariances=cov, components=3, attempts=1, collapsed=False, population=100,
                              covariance=covariance, length_means=np.array([-1.2, 0.4, 0.0]),
                              length_scales=np.array([0.5, 0.8, 1.0]),
-                             slopes=rng.normal(size=(3, dim)) if covariance == "full" else np.zeros((3, dim)))
+                             slopes=rng.normal(size=(3, dim)))
         files[name] = gmm_file_dict("getup", "transformer", "concat", rng.normal(size=dim),
                                     [(30, 120, conditional)], dtype=dtype,
                                     length_standardisation={"mean": 70.0, "scale": 25.0})
     cases = []
     for name, data in files.items():
-        for length, seed in ((30, 0), (65, 7), (120, 4294967295), (90, 12345), (20, 3), (44, 99)):
+        # 59.5 and 60.49: §4.1's one rounding rule for non-integer lengths (⌊L + 0.5⌋ → 60, 60)
+        for length, seed in ((30, 0), (65, 7), (120, 4294967295), (90, 12345), (20, 3), (44, 99), (59.5, 5),
+                             (60.49, 5), (110, 21)):
             s = sample_code(data, length, seed, warn=False)
             cases.append({"file": name, "length": length, "clamped_length": s.length, "seed": seed,
                           "interval": s.interval,

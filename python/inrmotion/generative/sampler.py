@@ -16,6 +16,22 @@ from inrmotion.generative.intervals import clamp_length, select_interval
 from inrmotion.generative.prng import Xoshiro128
 
 
+# §4b step 4's bound on d = ℓ − μ_ℓk, in units of σ_ℓk: √3 (binary64), the half-width of a uniform spread of
+# standard deviation σ_ℓk. A component's slope b_k is fitted on the lengths its own sequences have; past that
+# range the line is an extrapolation (a two-sequence component's slope through two lengths), and unbounded it
+# drew β 2–4× farther from every training code than at trained lengths (jump at 76–80 frames; docs/sampling.md).
+EXTRAPOLATION_BOUND = 1.7320508075688772
+
+
+def round_length(length) -> int:
+    """The one rule for a requested length in both samplers: ⌊L + 0.5⌋ (a half rounds up), so 59.5 → 60 and
+    60.49 → 60 in Python and in the browser alike (docs/sampling.md §4.1)."""
+    value = float(length)
+    if not math.isfinite(value):
+        raise ValueError(f"length {length!r} is not a finite number of frames")
+    return int(math.floor(value + 0.5))
+
+
 class LengthClampedWarning(UserWarning):
     """The requested length lies outside every interval of the action; it was clamped to the trained range."""
 
@@ -86,7 +102,7 @@ def sample_code(gmm, length: int, seed: int, warn: bool = True) -> CodeSample:
     is clamped into it with a LengthClampedWarning (docs/sampling.md §4.1)."""
     if not isinstance(gmm, GMMFile):
         gmm = parse_gmm_dict(gmm)
-    length = int(length)
+    length = round_length(length)
     clamped = clamp_length(gmm.spans, length)
     if clamped != length and warn:
         lo, hi = clamp_length(gmm.spans, 0), clamp_length(gmm.spans, 1 << 30)
@@ -112,10 +128,17 @@ def sample_code(gmm, length: int, seed: int, warn: bool = True) -> CodeSample:
                       weights=np.asarray(weights, np.float64), epsilon=eps, beta=beta, code=code)
 
 
-def conditional_mean(iv: dict, k: int, ell: float) -> np.ndarray:
-    """§4b step 4: μ_βk + b_k · (ℓ − μ_ℓk), one multiply and one add per element (binary64)."""
+def bounded_offset(iv: dict, k: int, ell: float) -> float:
+    """§4b step 4: d = ℓ − μ_ℓk clamped to [−c σ_ℓk, c σ_ℓk], c = EXTRAPOLATION_BOUND (binary64: one
+    subtraction, one multiply, then min/max)."""
     d = ell - float(iv["length_means"][k])
-    return iv["means"][k] + iv["slopes"][k] * d
+    bound = EXTRAPOLATION_BOUND * float(iv["length_scales"][k])
+    return min(max(d, -bound), bound)
+
+
+def conditional_mean(iv: dict, k: int, ell: float) -> np.ndarray:
+    """§4b step 4: μ_βk + b_k · d with the bounded offset d, one multiply and one add per element (binary64)."""
+    return iv["means"][k] + iv["slopes"][k] * bounded_offset(iv, k, ell)
 
 
 def sample_betas(gmm: GMMFile, interval: int, count: int, seed: int) -> np.ndarray:

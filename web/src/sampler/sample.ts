@@ -22,8 +22,27 @@ export interface CodeSample {
   code: Float32Array;
 }
 
+/**
+ * §4b step 4's bound on d = ℓ − μ_ℓk in units of σ_ℓk: √3 (the same binary64 as Python's EXTRAPOLATION_BOUND).
+ * Past a component's own lengths its slope is an extrapolation; unbounded, it drew codes far from the data.
+ */
+export const EXTRAPOLATION_BOUND = 1.7320508075688772;
+
+/** The one rule for a requested length in both samplers (docs/sampling.md §4.1): ⌊L + 0.5⌋, a half rounds up. */
+export function roundLength(length: number): number {
+  if (!Number.isFinite(length)) throw new RangeError(`length ${length} is not a finite number of frames`);
+  return Math.floor(length + 0.5);
+}
+
 export function clampLength(gmm: ActionGmm, length: number): number {
-  return Math.min(gmm.maxLength, Math.max(gmm.minLength, Math.round(length)));
+  return Math.min(gmm.maxLength, Math.max(gmm.minLength, roundLength(length)));
+}
+
+/** §4b step 4: d = ℓ − μ_ℓk clamped to [−c·σ_ℓk, c·σ_ℓk] (one subtraction, one multiply, then min/max). */
+export function boundedOffset(component: GmmComponent, ell: number): number {
+  const d = ell - component.lengthMean;
+  const bound = EXTRAPOLATION_BOUND * component.lengthScale;
+  return Math.min(Math.max(d, -bound), bound);
 }
 
 /**
@@ -63,6 +82,7 @@ export function chooseComponent(weights: ArrayLike<number>, u: number): number {
 
 export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number): CodeSample {
   const length = clampLength(gmm, requestedLength);
+  const rounded = roundLength(requestedLength);
   const interval = pickInterval(gmm, length);
   // Intervals cover every length of the trained range (docs/artifacts.md); this only guards a bad file.
   if (interval < 0) throw new RangeError(`no GMM interval of "${gmm.action}" contains length ${length}`);
@@ -81,8 +101,8 @@ export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number
   const { factor, slope } = comps[component]!;
   let mean = comps[component]!.mean;
   if (st && slope) {
-    // §4b step 4: m_i = μ_i + b_i·d with d = ℓ − μ_ℓk (a "diag" file without slope: b = 0, m = μ).
-    const d = ell - comps[component]!.lengthMean;
+    // §4b step 4: m_i = μ_i + b_i·d with the bounded offset d (a "diag" file without slope: b = 0, m = μ).
+    const d = boundedOffset(comps[component]!, ell);
     const m = new Float64Array(D);
     for (let i = 0; i < D; i++) m[i] = mean[i]! + slope[i]! * d;
     mean = m;
@@ -111,5 +131,5 @@ export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number
     code = new Float32Array(D);
     for (let i = 0; i < D; i++) code[i] = beta[i]! + alpha[i]!;
   }
-  return { length, clamped: length !== requestedLength, interval, component, u, weights, epsilon: eps, beta, code };
+  return { length, clamped: length !== rounded, interval, component, u, weights, epsilon: eps, beta, code };
 }
