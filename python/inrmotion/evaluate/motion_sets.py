@@ -104,10 +104,12 @@ def generated_motion_set(run, gmms: dict, labels: np.ndarray, lengths: np.ndarra
     return decoded_motion_set(run, codes, labels, used, batch)
 
 
-def reconstructed_motion_set(run, batch: int = 128) -> MotionSet:
+def reconstructed_motion_set(run, batch: int = 128, lengths: np.ndarray | None = None) -> MotionSet:
     """The training sequences decoded from their code means (β μ_i with its action's α μ) at their own
-    lengths: what the decoder achieves without the GMM, the upper bound for generated motions."""
-    labels, lengths = run.dataset.labels(), run.dataset.lengths()
+    lengths: what the decoder achieves without the GMM, the upper bound for generated motions. ``lengths``:
+    decode each at another length instead (novelty's calibration: a training code at a shorter length)."""
+    labels = run.dataset.labels()
+    lengths = run.dataset.lengths() if lengths is None else np.asarray(lengths, dtype=np.int64)
     codes = run.compose(run.sequence_mu, run.action_mu[torch.as_tensor(labels)]).numpy()
     return decoded_motion_set(run, codes, labels, lengths, batch)
 

@@ -138,6 +138,19 @@ def _per_action_accuracy(logits, labels, names) -> dict:
     return {names[a]: float((logits.argmax(1)[labels == a] == a).mean()) for a in np.unique(labels)}
 
 
+def novelty_calibration(run, real: MotionSet, ref, batch: int) -> dict:
+    """Novelty's calibration rows, copies by construction (novelty.py): the real training motions' prefixes
+    (80 %, 60 % of their frames) and the training code means decoded at 80 % of their lengths — the
+    truncation a length-conditional sampler must avoid. Each with its verdict: flagged in every judgeable
+    action, or the measure is broken."""
+    labels = real.labels
+    rows = {f"prefix_{round(100 * f)}": [j[:max(2, int(round(f * j.shape[0])))] for j in real.joints]
+            for f in NV.PREFIX_FRACTIONS}
+    shorter = np.maximum(2, np.round(NV.SHORTER_CODE_FRACTION * real.lengths)).astype(np.int64)
+    rows[f"code_at_{round(100 * NV.SHORTER_CODE_FRACTION)}"] = reconstructed_motion_set(run, batch, shorter).joints
+    return {key: ref.summarise([ref.row(joints, labels)]) for key, joints in rows.items()}
+
+
 def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | None = None, log=print,
              real_set: MotionSet | None = None, fit_log: dict | None = None) -> dict:
     """The full protocol for one trained run with fitted GMMs (``gmms`` None: an ACTOR run, sampled from its
@@ -160,11 +173,12 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
     sampled = {"generated": _SampledRow(), "replay": _SampledRow()}
     # Completeness and novelty: the real / reconstructed parts once, the sampled rows per replication.
     whole = _WholeMotion(real, recognizer)
-    ref = NV.TrainingReference(real.joints, labels, recon.joints,
-                               sources=[s.source for s in ds.sequences] if len(ds.sequences) == n else None)
+    ref = NV.NoveltyJudge(real.joints, labels, recon.joints,
+                          [s.source for s in ds.sequences] if len(ds.sequences) == n else None, ds.action_names)
     recon_measures, recon_fids = whole.row(recon)
-    recon_nov = NV.row_novelty(ref.nearest(recon.joints, labels), labels, ref, ds.action_names)
-    floor = recon_nov[0]["ratio"]
+    recon_nov = ref.row(recon.joints, labels)
+    floor = recon_nov[0][0]["ratio"]
+    calibration = novelty_calibration(run, real, ref, cfg.decode_batch)
     clamped = 0
 
     def score(key: str, ms: MotionSet, r: int, window_stream: int, row_stream: int) -> None:
@@ -183,8 +197,7 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
         measures, fids = whole.row(ms)
         out.measures.append(measures)
         out.fids.append(fids)
-        out.novelty.append(NV.row_novelty(ref.nearest(ms.joints, ms.labels), ms.labels, ref, ds.action_names,
-                                          floor_ratio=floor))
+        out.novelty.append(ref.row(ms.joints, ms.labels, floor_ratio=floor))
 
     for r in range(cfg.replications):
         t_rep = time.perf_counter()
@@ -228,10 +241,12 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
                     "reconstructed": PG.completeness(whole.measures, [recon_measures], labels, lengths, names,
                                                      [recon_fids])}
     completeness["real"]["reference"] = True  # the real medians against themselves: passes by construction
-    novelty = {"real": NV.real_novelty(ref, names), "reconstructed": NV.summarise_rows([recon_nov])}
+    novelty = {"real": ref.real(), "reconstructed": ref.summarise([recon_nov])}
     for key, out in sampled.items():
         completeness[key] = PG.completeness(whole.measures, out.measures, labels, lengths, names, out.fids)
-        novelty[key] = NV.summarise_rows(out.novelty)
+        novelty[key] = ref.summarise(out.novelty)
+    calibration["replay"] = novelty["replay"]
+    novelty["calibration"] = calibration
     gen, rep = sampled["generated"], sampled["replay"]
     if fit_log is None:
         fit_log = NV.read_fit_log(getattr(run, "path", None))

@@ -66,7 +66,10 @@ def quality_bar(result: dict) -> list[tuple[str, str, bool | None]]:
     nov = (result.get("novelty") or {}).get("generated")
     if nov and "ratio" in nov["summary"]:
         v = nov["summary"]["ratio"]["mean"]
-        out.append((f"novelty ratio ≥ {nov['bar']['ratio_bar']}", f"{v:.3f}", v >= nov["bar"]["ratio_bar"]))
+        dec = (nov.get("decoded") or {}).get("summary", {}).get("ratio")
+        shown = f"{v:.3f}" + ("" if dec is None else f" / {dec['mean']:.3f} (decoder space)")
+        ok = nov["bar"]["ratio_ok"] if nov["bar"]["ratio_ok"] is not None else v >= nov["bar"]["ratio_bar"]
+        out.append((f"novelty ratio ≥ {nov['bar']['ratio_bar']}", shown, ok))
         per = nov["ratio_per_action"]
         if per:
             worst = min(per, key=lambda k: per[k]["mean"])
@@ -167,49 +170,90 @@ def completeness_markdown(result: dict) -> list[str]:
     return out
 
 
-NOVELTY_COLUMNS = [("median_nn_m", "Median NN distance (cm)"), ("ratio", "Ratio to real LOO"),
-                   ("min_ratio_per_action", "Min ratio per action"), ("normalised_ratio", "Normalised ratio"),
-                   ("copied_fraction", "Copied fraction")]
+NOVELTY_COLUMNS = [("median_nn_m", "Median NN distance (cm)"), ("ratio", "Ratio to real LOPO"),
+                   ("min_ratio_per_action", "Min ratio per action"), ("c_t", "C_T (z)"),
+                   ("normalised_ratio", "Normalised ratio"), ("copied_fraction", "Copied fraction")]
+CALIBRATION_LABELS = {"prefix_80": "Prefixes: first 80 % of each training motion",
+                      "prefix_60": "Prefixes: first 60 % of each training motion",
+                      "code_at_80": "Training code means decoded at 80 % of their lengths",
+                      "replay": "Replay of the training posteriors"}
+
+
+def _novelty_rows(nov: dict, labels, space: str | None) -> list[list[str]]:
+    rows = []
+    for key, label in labels:
+        entry = nov.get(key)
+        if entry is None or (space and space not in entry):
+            continue
+        s = (entry[space] if space else entry)["summary"]
+        vals = []
+        for m, _ in NOVELTY_COLUMNS:
+            e = s.get(m)
+            if m == "median_nn_m" and e:
+                e = {"mean": 100 * e["mean"], "ci95": 100 * e["ci95"]}
+            vals.append(cell(e, 2 if m in ("median_nn_m", "c_t") else 3))
+        rows.append([label] + vals)
+    return rows
 
 
 def novelty_markdown(result: dict) -> list[str]:
     nov = result.get("novelty")
     if not nov:
         return []
+    lopo = "unjudgeable" in nov.get("real", {})
     out = ["", "## Novelty (data-copying test)", "",
-           "Nearest training sequence of the same action per motion: root-relative joints, the training sequence "
-           "resampled to the motion's length, mean per-joint distance. Ratio = median NN distance / the real "
-           "sequences' median leave-one-out NN distance (< 1: closer to the training data than it is to itself; "
-           "bar ≥ 0.9 overall, ≥ 0.8 per action). Normalised ratio: 0 = as close as the reconstructions, "
-           "1 = as far as real sequences from each other. Copied fraction: nearer to a training sequence than "
-           "its own reconstruction error (docs/evaluation.md, \"Novelty\").", ""]
-    labels = [("real", "Real (leave-one-out)"), ("reconstructed", RECONSTRUCTED_LABEL),
-              ("generated", "Generated"), ("replay", REPLAY_LABEL)]
-    rows = []
-    for key, label in labels:
-        if key not in nov:
-            continue
-        s = nov[key]["summary"]
-        vals = []
-        for m, _ in NOVELTY_COLUMNS:
-            e = s.get(m)
-            if m == "median_nn_m" and e:
-                e = {"mean": 100 * e["mean"], "ci95": 100 * e["ci95"]}
-            vals.append(cell(e, 2 if m == "median_nn_m" else 3))
-        rows.append([label] + vals)
-    out.append(table([""] + [h for _, h in NOVELTY_COLUMNS], rows))
+           "Nearest training sequence of the same action per motion: root-relative joints, the smaller of the "
+           "best-fitting window of the training sequence at its own frame rate (every prefix included) and the "
+           "training sequence resampled to the motion's length; mean per-joint distance. Ratio = median NN "
+           "distance / the real sequences' median leave-one-performance-out NN distance (a real sequence's "
+           "nearest sequence from another source clip; < 1: closer to the training data than a new performance "
+           "is; bar ≥ 0.9 overall, ≥ 0.8 per judgeable action). C_T: Meehan et al.'s Mann–Whitney z-score "
+           "against the same reference, weighted over actions (< −3: copying). Copied fraction: nearer to a "
+           "training sequence than its own reconstruction error (docs/evaluation.md, \"Novelty\").", ""]
+    if not lopo:  # a report written before leave-one-performance-out
+        out[4] = out[4].replace("leave-one-performance-out NN distance (a real sequence's nearest sequence "
+                                "from another source clip; ", "leave-one-out NN distance (")
+    labels = [("real", "Real (leave-one-performance-out)" if lopo else "Real (leave-one-out)"),
+              ("reconstructed", RECONSTRUCTED_LABEL), ("generated", "Generated"), ("replay", REPLAY_LABEL)]
+    out.append(table([""] + [h for _, h in NOVELTY_COLUMNS], _novelty_rows(nov, labels, None)))
+    if any("decoded" in (nov.get(k) or {}) for k, _ in labels):
+        out += ["", "Against the training motions' **reconstructions** (decoder space: the same measure with the "
+                    "reconstructions from the code means as the training set and as the reference; a training "
+                    "code decoded again sits at 0 here, however far the decoder's reconstruction is from the "
+                    "motion):", ""]
+        out.append(table([""] + [h for _, h in NOVELTY_COLUMNS], _novelty_rows(nov, labels, "decoded")))
+    if nov.get("real", {}).get("unjudgeable"):
+        out += ["", f"Cannot be judged (one source performance, no held-out performance to compare with): "
+                    f"{', '.join(nov['real']['unjudgeable'])}. They are left out of every ratio above."]
     same = nov.get("real", {}).get("summary", {}).get("nn_same_clip_fraction")
     if same:
-        out += ["", f"Real sequences whose nearest other sequence comes from the same source clip: "
-                    f"{same['mean']:.3f} (augmented copies of one clip lie near each other; expected, and part "
-                    "of why the real leave-one-out distance is small)."]
+        out += ["", f"Real sequences whose nearest other sequence (plain leave-one-out) comes from the same source "
+                    f"clip: {same['mean']:.3f} — why the reference leaves the whole performance out."]
+    cal = nov.get("calibration")
+    if cal:
+        out += ["", "**Calibration** — rows that are copies by construction; each must be flagged (ratio < "
+                    "0.8 or z < −3, in either space) in every judgeable action, or the measure is broken:", ""]
+        crow = []
+        for key, entry in cal.items():
+            v = entry["verdict"]
+            crow.append([CALIBRATION_LABELS.get(key, key), cell(entry["summary"].get("ratio"), 3),
+                         cell((entry.get("decoded") or {}).get("summary", {}).get("ratio"), 3),
+                         "yes" if v["holds"] else f"NO — missed in {', '.join(v['missed_in'])}"])
+        out.append(table(["copy row", "ratio (data)", "ratio (decoder space)", "flagged in every judgeable action"],
+                         crow))
     per = [(key, label) for key, label in labels[1:] if key in nov and nov[key].get("ratio_per_action")]
     if per:
         names = list(nov[per[0][0]]["ratio_per_action"])
-        out += ["", "Ratio per action:", ""]
-        out.append(table([""] + names, [[label.split(" (")[0]] + [cell(nov[key]["ratio_per_action"].get(n), 2)
-                                                                  for n in names] for key, label in per]))
+        out += ["", "Ratio per action" + (" (judgeable actions; data / decoder space):" if lopo else ":"), ""]
+        out.append(table([""] + names, [[label.split(" (")[0]] + [_pair_cell(nov[key], n) for n in names]
+                                        for key, label in per]))
     return out
+
+
+def _pair_cell(entry: dict, name: str) -> str:
+    data = cell(entry["ratio_per_action"].get(name), 2)
+    dec = (entry.get("decoded") or {}).get("ratio_per_action", {}).get(name)
+    return data if dec is None else f"{data} / {cell(dec, 2)}"
 
 
 def domination_markdown(result: dict) -> list[str]:
@@ -320,8 +364,12 @@ def _complete_cell(res: dict, key: str) -> str:
 
 
 def _novelty_cell(res: dict, key: str) -> str:
+    """The data-space ratio, and the decoder-space one after a slash where the report has it."""
     n = (res.get("novelty") or {}).get(key)
-    return cell(n["summary"].get("ratio"), 2) if n else "–"
+    if not n:
+        return "–"
+    dec = (n.get("decoded") or {}).get("summary", {}).get("ratio")
+    return cell(n["summary"].get("ratio"), 2) + ("" if dec is None else f" / {cell(dec, 2)}")
 
 
 def decoder_label(dec: dict) -> str:
@@ -353,15 +401,21 @@ def summary_markdown(results: list[dict]) -> str:
             rows.append(["↳ replay of its training posteriors"]
                         + [cell(res["rows"]["replay"][m], d) for m, d in cols]
                         + [_complete_cell(res, "replay"), _novelty_cell(res, "replay")])
+    lopo = any("unjudgeable" in (r.get("novelty") or {}).get("real", {}) for r in results)
+    novelty_head = "Novelty ratio (data / decoder space) →1" if lopo else "Novelty ratio →1"
+    novelty_text = ("median distance to the nearest training sequence (any window of it, or all of it "
+                    "resampled) over a real sequence's to the nearest other performance, in judgeable actions; "
+                    "then the same against the training reconstructions (< 1: copying)" if lopo else
+                    "median distance to the nearest training sequence over the real leave-one-out one "
+                    "(< 1: copying)")
     text = [f"{dataset_caption(results[0]['dataset'])}, our recognizer, "
             f"{results[0]['protocol']['replications']} replications (mean ± 95% CI); details in "
             "reports/<run>.md and docs/evaluation.md.", "",
             table(["", "FID ↓", "Accuracy ↑", "Diversity →", "Multimodality →", "MMS →",
-                   "Complete (cells passing) ↑", "Novelty ratio →1"], rows), "",
+                   "Complete (cells passing) ↑", novelty_head], rows), "",
             "Complete: fraction of (action, length bucket, measure) cells whose whole-motion measure matches the "
-            "real median; novelty ratio: median distance to the nearest training sequence over the real "
-            "leave-one-out one (< 1: copying); replay: training posteriors decoded directly, the copying "
-            "reference.", "",
+            "real median; novelty ratio: " + novelty_text + "; replay: training posteriors decoded directly, the "
+            "copying reference.", "",
             "For context only — **HumanAct12, a different dataset and recognizer** (published numbers):", "",
             table(["", "FID ↓", "Accuracy ↑", "Diversity →", "Multimodality →"], [list(r) for r in PAPER_HUMANACT12])]
     return "\n".join(text) + "\n"
