@@ -119,6 +119,23 @@ def test_report_files(result, tmp_path):
     assert summary.count("INR-Motion mlp (tiny)") == 2 and "HumanAct12, a different dataset" in summary
 
 
+def test_report_carries_the_slider_sweep_and_novelty_calibration(result):
+    """Every length of every action's range is swept, its worst lengths reach the report and the quality
+    bar; novelty carries its calibration rows with verdicts."""
+    sweep = result["slider_sweep"]
+    for name, a in sweep["actions"].items():
+        assert [r["length"] for r in a["rows"]] == list(range(a["rows"][0]["length"], a["rows"][-1]["length"] + 1))
+        assert len(a["plausibility_worst"]) == min(3, a["lengths"])
+    cal = result["novelty"]["calibration"]
+    assert set(cal) == {"prefix_80", "prefix_60", "code_at_80", "replay"}
+    assert all("holds" in c["verdict"] for c in cal.values())
+    text = markdown(result)
+    assert "## Slider sweep: every length the app offers" in text and "**Calibration**" in text
+    bar = dict((c, ok) for c, _, ok in quality_bar(result))
+    over = sum(len(a["plausibility_over_bar"]) for a in sweep["actions"].values())
+    assert bar["drawn codes ≤ 1.5× as far from the data as at trained lengths, at every slider length"] == (over == 0)
+
+
 def test_recognizer_of_another_dataset_is_refused(pipeline):
     _, run, _, gmms, _ = pipeline
     other = tiny_recognizer(synthetic_dataset(seed=1), epochs=1)
@@ -149,3 +166,5 @@ def test_run_without_gmms(pipeline, tmp_path):
 def test_bad_protocol_settings():
     with pytest.raises(UserError, match="replications"):
         EvalConfig(replications=0).validate()
+    with pytest.raises(UserError, match="slider-seeds"):
+        EvalConfig(slider_seeds=1).validate()

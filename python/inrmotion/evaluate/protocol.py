@@ -44,12 +44,15 @@ class EvalConfig:
     seed: int = 0
     decode_batch: int = 128
     contact_height: float = MM.CONTACT_HEIGHT_M
+    slider_seeds: int = 8  # the slider sweep's draws per length (slider_sweep.py); 0 skips it
 
     def validate(self) -> "EvalConfig":
         if self.replications < 1:
             raise UserError(f"--replications {self.replications}: use at least 1 (the protocol uses 20)")
         if self.diversity_pairs < 1 or self.multimodality_pairs < 1:
             raise UserError("--diversity-pairs / --multimodality-pairs must be positive")
+        if self.slider_seeds < 0 or self.slider_seeds == 1:
+            raise UserError(f"--slider-seeds {self.slider_seeds}: use 0 (no sweep) or at least 2 (seed pairs)")
         if not 0 <= self.seed <= 0xFFFFFFFF:
             raise UserError(f"--seed {self.seed}: use an integer in [0, 4294967295]")
         return self
@@ -248,6 +251,11 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
     calibration["replay"] = novelty["replay"]
     novelty["calibration"] = calibration
     gen, rep = sampled["generated"], sampled["replay"]
+    sweep = None
+    if gmms is not None and cfg.slider_seeds:  # ACTOR has no length-conditional sampler to sweep
+        from inrmotion.evaluate.slider_sweep import slider_sweep
+
+        sweep = slider_sweep(run, gmms, recognizer, seeds=cfg.slider_seeds, log=log)
     if fit_log is None:
         fit_log = NV.read_fit_log(getattr(run, "path", None))
     return {
@@ -284,6 +292,7 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
                               "relative_tolerance": PG.RELATIVE_TOLERANCE, "near_zero_floor": PG.NEAR_ZERO_FLOOR,
                               "features": f"recognizer features of the whole motion resampled to {frames} frames"},
         "novelty": novelty,
+        "slider_sweep": sweep,
         "gmm_components": NV.gmm_domination(fit_log),
         "warnings": warnings_out,
         "seconds": round(time.perf_counter() - t0, 1),

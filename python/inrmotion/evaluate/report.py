@@ -75,6 +75,16 @@ def quality_bar(result: dict) -> list[tuple[str, str, bool | None]]:
             worst = min(per, key=lambda k: per[k]["mean"])
             out.append((f"novelty ratio ≥ {nov['bar']['per_action_bar']} in every action",
                         f"min {per[worst]['mean']:.3f} ({worst})", not nov["bar"]["actions_below"]))
+    sweep = result.get("slider_sweep")
+    if sweep:
+        acts = sweep["actions"]
+        over = sum(len(a["plausibility_over_bar"]) for a in acts.values())
+        total = sum(a["lengths"] for a in acts.values())
+        out.append((f"drawn codes ≤ {sweep['plausibility_bar']}× as far from the data as at trained lengths, at "
+                    "every slider length", f"{total - over}/{total} lengths", over == 0))
+        near = max(acts.items(), key=lambda kv: kv[1]["near_identical_mean"])
+        out.append(("near-identical seed pairs ≤ 5 % (every action)",
+                    f"max {near[1]['near_identical_mean']:.2f} ({near[0]})", near[1]["near_identical_mean"] <= 0.05))
     comp = (result.get("completeness") or {}).get("generated")
     if comp and comp.get("fraction_passing") is not None:
         out.append(("completeness cells passing (no bar yet)",
@@ -333,6 +343,10 @@ def markdown(result: dict, title: str | None = None) -> str:
     out.append(table([""] + [h for _, h, _ in MOTION_COLUMNS], rows))
     out += completeness_markdown(result)
     out += novelty_markdown(result)
+    if result.get("slider_sweep"):
+        from inrmotion.evaluate.slider_sweep import render_markdown
+
+        out += ["", render_markdown(result["slider_sweep"], "every length the app offers").rstrip()]
     out += domination_markdown(result)
     out += ["", "## Quality bar (issue 5, shipped defaults)", ""]
     out.append(table(["Criterion", "Measured", "Met"],
