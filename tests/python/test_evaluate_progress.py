@@ -208,3 +208,23 @@ def test_missing_domination_field_shows_a_dash():
     assert d["actions"]["walk"] == {"intervals": 2, "components": 5, "dominated_components": None,
                                     "collapse_test": None}
     assert d["dominated_components"] is None and gmm_domination(None) is None
+
+
+def test_split_half_floor_is_low_for_few_noisy_sequences_and_high_for_many_alike():
+    """The floor of the completeness rule: real data judged against itself by halves. Many sequences with
+    the same measure pass every halving; four widely spread ones pass rarely."""
+    from inrmotion.evaluate.progress import MEASURES, split_half_floor
+
+    rng = np.random.default_rng(0)
+    n_alike, n_noisy = 40, 4
+    labels = np.array([0] * n_alike + [1] * n_noisy)
+    lengths = np.full(labels.size, 60)
+    measures = {m: np.concatenate([1.0 + rng.normal(0, 0.01, n_alike), rng.uniform(0.2, 3.0, n_noisy)])
+                for m in MEASURES}
+    floor = split_half_floor(measures, labels, lengths, ["alike", "noisy"], splits=20, seed=1)
+    by = {c["action"]: c for c in floor["cells"]}
+    first = MEASURES[0]
+    assert by["alike"]["pass_rate"][first] == 1.0
+    assert by["noisy"]["pass_rate"][first] < 0.7
+    small = split_half_floor({m: v[:3] for m, v in measures.items()}, labels[:3], lengths[:3], ["alike"])
+    assert small["cells"][0]["pass_rate"][first] is None and small["fraction_passing"] is None

@@ -266,6 +266,47 @@ def completeness(real_measures: dict, row_measures: list[dict], labels, lengths,
     return out
 
 
+SPLITS = 20  # random halvings per cell for the split-half floor
+
+
+def split_half_floor(real_measures: dict, labels, lengths, action_names, splits: int = SPLITS,
+                     seed: int = 0) -> dict:
+    """The noise floor of completeness: in each cell, half of the real sequences (drawn at random, ``splits``
+    times) judged by measure_verdict against the other half, as a row is judged against all of them. A cell
+    with 3–5 real sequences has a median too noisy for the rule to pass even real data reliably; the floor
+    says how often real data passes each cell, so a row's fraction is read against it (cells with fewer than
+    4 real sequences cannot be halved: None)."""
+    labels, lengths = np.asarray(labels), np.asarray(lengths)
+    buckets = action_buckets(lengths, labels)
+    bidx = bucket_index(lengths, labels, buckets)
+    rng = np.random.default_rng(seed)
+    cells, rates = [], []
+    for a in sorted(buckets):
+        for b, (lo, hi) in enumerate(buckets[a]):
+            idx = np.flatnonzero((labels == a) & (bidx == b))
+            cell = {"action": action_names[a], "bucket": b, "lengths": [lo, hi], "count": int(idx.size),
+                    "pass_rate": {}}
+            for name in MEASURES:
+                rate = None
+                if idx.size >= 4:
+                    votes = []
+                    for _ in range(splits):
+                        perm = rng.permutation(idx)
+                        half = idx.size // 2
+                        v = measure_verdict(name, real_measures[name][perm[:half]], real_measures[name][perm[half:]])
+                        if v["pass"] is not None:
+                            votes.append(v["pass"])
+                    rate = float(np.mean(votes)) if votes else None
+                cell["pass_rate"][name] = rate
+                if rate is not None:
+                    rates.append(rate)
+            cells.append(cell)
+    return {"cells": cells, "splits": splits, "fraction_passing": float(np.mean(rates)) if rates else None,
+            "pass_fraction_per_measure": {
+                n: (float(np.mean(v)) if (v := [c["pass_rate"][n] for c in cells if c["pass_rate"][n] is not None])
+                    else None) for n in MEASURES}}
+
+
 def _mean_ci(vals) -> dict | None:
     vals = [float(v) for v in vals if v is not None]
     if not vals:

@@ -244,6 +244,7 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
                     "reconstructed": PG.completeness(whole.measures, [recon_measures], labels, lengths, names,
                                                      [recon_fids])}
     completeness["real"]["reference"] = True  # the real medians against themselves: passes by construction
+    completeness["real"]["split_half"] = PG.split_half_floor(whole.measures, labels, lengths, names, seed=cfg.seed)
     novelty = {"real": ref.real(), "reconstructed": ref.summarise([recon_nov])}
     for key, out in sampled.items():
         completeness[key] = PG.completeness(whole.measures, out.measures, labels, lengths, names, out.fids)

@@ -152,8 +152,18 @@ def completeness_markdown(result: dict) -> list[str]:
         rows.append([label, f"{_num(frac, 3)} ({c['cells_passing']}/{c['cells_total']})"]
                     + [_num(c["pass_fraction_per_measure"][m], 2) for m, _, _ in COMPLETENESS_MEASURES]
                     + [cell(c.get("fid_pooled"), 3), cell(c.get("fid_bucket_mean"), 3)])
+    floor = (comp.get("real") or {}).get("split_half")
+    if floor:
+        rows.insert(0, [f"Real split-half (the floor: half of a cell's real sequences against the other half, "
+                        f"{floor['splits']} halvings)", _num(floor["fraction_passing"], 3)]
+                    + [_num(floor["pass_fraction_per_measure"][m], 2) for m, _, _ in COMPLETENESS_MEASURES]
+                    + ["–", "–"])
     out.append(table(["", "Cells passing"] + [h for _, h, _ in COMPLETENESS_MEASURES]
                      + ["FID whole motion (pooled)", "FID per bucket (mean)"], rows))
+    if floor:
+        out += ["", "Real data itself passes only the floor's share of cells: a row above it passes cells by "
+                    "reproducing the cell's own sequences (replay, reconstructions), not by completing new "
+                    "motions; read the generated row against the floor, not against 1."]
     checks = comp["generated"].get("shortest_bucket", {})
     if checks:
         out += ["", "Shortest bucket of the actions where truncation shows (real median [IQR] → row median):", ""]

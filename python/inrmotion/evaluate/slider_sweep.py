@@ -27,7 +27,7 @@ from inrmotion.evaluate.novelty import root_relative
 from inrmotion.evaluate.plausibility import RATIO_BAR, nearest_code_distance
 from inrmotion.evaluate.progress import whole_motion_features
 
-NEAR_IDENTICAL_M = 0.02  # 2 cm: below the closest real pair of any action (docs/evaluation.md, "Slider sweep")
+NEAR_IDENTICAL_M = 0.02  # 2 cm mean joint offset: a difference a viewer does not see (docs/evaluation.md)
 WORST = 3  # lengths listed per action and measure
 
 
