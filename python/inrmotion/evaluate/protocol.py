@@ -257,6 +257,11 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
         from inrmotion.evaluate.slider_sweep import slider_sweep
 
         sweep = slider_sweep(run, gmms, recognizer, seeds=cfg.slider_seeds, log=log)
+    sampled_collapse = None
+    if gmms is not None:
+        from inrmotion.evaluate.sampled_collapse import run_sampled_collapse
+
+        sampled_collapse = run_sampled_collapse(run, gmms)
     if fit_log is None:
         fit_log = NV.read_fit_log(getattr(run, "path", None))
     return {
@@ -294,6 +299,7 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
                               "features": f"recognizer features of the whole motion resampled to {frames} frames"},
         "novelty": novelty,
         "slider_sweep": sweep,
+        "sampled_collapse": sampled_collapse,
         "gmm_components": NV.gmm_domination(fit_log),
         "warnings": warnings_out,
         "seconds": round(time.perf_counter() - t0, 1),

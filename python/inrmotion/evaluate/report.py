@@ -294,6 +294,29 @@ def domination_markdown(result: dict) -> list[str]:
                   "", table(["Action", "Intervals", "Components", "Dominated by one sequence"], rows)]
 
 
+def sampled_collapse_markdown(result: dict) -> list[str]:
+    sc = result.get("sampled_collapse")
+    if not sc:
+        return []
+    out = ["", "## Collapse tests on the sampled distribution (dominance by performance)", "",
+           "The fit's tests above run on the fitted (β, ℓ) mixture and count sequences with a strict > 0.5. These "
+           "run on what the sampler draws: at every integer length, a component the sampler picks ≥ 1 % of the "
+           "time whose bounded conditional mean lies within the collapse threshold of a training code "
+           "(mean-collapsed), and a component whose responsibility for the training codes (at their own lengths) "
+           "comes for ≥ 0.5 from one source performance (dominated; actions with one performance cannot be "
+           "judged) (evaluate/sampled_collapse.py).", ""]
+    rows = []
+    for name, a in sc["actions"].items():
+        if not a.get("tested"):
+            continue
+        dom = "cannot be judged (1 performance)" if not a["judgeable"] else str(len(a["dominated_components"]))
+        rows.append([name, str(a["components"]), str(a["performances"]), str(len(a["mean_collapsed_components"])), dom])
+    rows.append(["**all**", str(sc["components"]), "", str(sc["mean_collapsed_components"]),
+                 f"{sc['dominated_components']} of {sc['components_in_judgeable_actions']} (judgeable actions)"])
+    return out + [table(["Action", "Components", "Performances", "Mean-collapsed at some length",
+                         "Dominated by one performance"], rows)]
+
+
 def length_bins_markdown(result: dict) -> list[str]:
     """Accuracy and FID per absolute length bin (evaluate/length_bins.py); absent in older reports."""
     bins = result.get("length_bins")
@@ -358,6 +381,7 @@ def markdown(result: dict, title: str | None = None) -> str:
 
         out += ["", render_markdown(result["slider_sweep"], "every length the app offers").rstrip()]
     out += domination_markdown(result)
+    out += sampled_collapse_markdown(result)
     out += ["", "## Quality bar (issue 5, shipped defaults)", ""]
     out.append(table(["Criterion", "Measured", "Met"],
                      [[c, v, "–" if ok is None else ("yes" if ok else "**no**")]
