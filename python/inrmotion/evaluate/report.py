@@ -438,7 +438,8 @@ def summary_markdown(results: list[dict]) -> str:
     """The short results table (ours vs the real row; the paper's HumanAct12 numbers labelled as such)."""
     cols = [("fid", 3), ("accuracy", 3), ("diversity", 3), ("multimodality", 3), ("mms", 3)]
     has_new = any("novelty" in r for r in results)
-    real_extra = ["reference", "1 (LOO)"] if has_new else ["–", "–"]
+    lopo = any("unjudgeable" in (r.get("novelty") or {}).get("real", {}) for r in results)
+    real_extra = ["reference", "1 (LOPO)" if lopo else "1 (LOO)"] if has_new else ["–", "–"]
     rows = [["Real data (two passes)"] + [cell(results[0]["rows"]["real"][m], d) for m, d in cols] + real_extra]
     for res in results:
         dec = res["decoder"]
@@ -449,7 +450,6 @@ def summary_markdown(results: list[dict]) -> str:
             rows.append(["↳ replay of its training posteriors"]
                         + [cell(res["rows"]["replay"][m], d) for m, d in cols]
                         + [_complete_cell(res, "replay"), _novelty_cell(res, "replay")])
-    lopo = any("unjudgeable" in (r.get("novelty") or {}).get("real", {}) for r in results)
     novelty_head = "Novelty ratio (data / decoder space) →1" if lopo else "Novelty ratio →1"
     novelty_text = ("median distance to the nearest training sequence (any window of it, or all of it "
                     "resampled) over a real sequence's to the nearest other performance, in judgeable actions; "
