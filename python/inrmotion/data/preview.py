@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -13,8 +11,12 @@ from inrmotion.errors import UserError
 
 
 def length_histogram(lengths: np.ndarray, bins: int = 8) -> list[tuple[int, int, int]]:
-    """[(low, high, count)] over equal-width bins of the sequence lengths."""
-    edges = np.linspace(lengths.min(), lengths.max() + 1, bins + 1).round().astype(int)
+    """[(low, high, count)] over equal-width bins of the sequence lengths; fewer bins than ``bins`` when the
+    lengths span fewer values (one bin per length: every sequence of one length is one bin, not eight empty
+    ones with edges like "90-89")."""
+    lo, hi = int(lengths.min()), int(lengths.max())
+    bins = max(1, min(bins, hi + 1 - lo))
+    edges = np.linspace(lo, hi + 1, bins + 1).round().astype(int)
     counts, _ = np.histogram(lengths, bins=edges)
     return [(int(edges[i]), int(edges[i + 1]) - 1, int(c)) for i, c in enumerate(counts)]
 
@@ -124,13 +126,10 @@ def contact_sheet(ds: MotionDataset, out, poses: int = 6, per_class: int = 1, se
             ax.set_title(seq.source, fontsize=6, loc="left")
     fig.suptitle(f"{ds.name}: side view, +Z (heading) to the right, +Y up; right limbs red", fontsize=8)
     fig.tight_layout(rect=(0, 0, 1, 0.985))
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=out.parent)
-    os.close(fd)
+    from inrmotion.atomic import atomic_write_bytes
+
     try:
-        fig.savefig(tmp, dpi=80)
-        os.replace(tmp, out)
+        atomic_write_bytes(out, lambda f: fig.savefig(f, format="png", dpi=80))
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return out

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,6 +20,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from inrmotion.atomic import atomic_write_bytes
 from inrmotion.errors import UserError
 
 ARTIFACT_KIND = "inrmotion-recognizer"
@@ -129,28 +128,14 @@ class Recognizer:
         return []
 
 
-def _atomic_write_bytes(path: Path, write) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def save_recognizer(rec: Recognizer, path: str | Path) -> Path:
     path = Path(path)
     payload = {"kind": ARTIFACT_KIND, "format_version": ARTIFACT_VERSION, "meta": rec.meta,
                "state_dict": {k: v.detach().cpu() for k, v in rec.model.state_dict().items()}}
-    _atomic_write_bytes(path, lambda fh: torch.save(payload, fh))
+    atomic_write_bytes(path, lambda fh: torch.save(payload, fh))
     sidecar = path.with_suffix(".json")
     text = json.dumps({"kind": ARTIFACT_KIND, "format_version": ARTIFACT_VERSION, **rec.meta}, indent=2)
-    _atomic_write_bytes(sidecar, lambda fh: fh.write((text + "\n").encode()))
+    atomic_write_bytes(sidecar, lambda fh: fh.write((text + "\n").encode()))
     return path
 
 

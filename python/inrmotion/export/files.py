@@ -11,6 +11,7 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
+from inrmotion.atomic import new_dir_mode
 from inrmotion.errors import UserError
 
 
@@ -56,7 +57,7 @@ def staged_folder(out: Path):
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.export-", dir=out.parent))
     try:
         yield tmp
-        os.chmod(tmp, 0o755)
+        os.chmod(tmp, new_dir_mode())  # mkdtemp's folder is 0700
         if not (out.exists() or out.is_symlink()):
             os.replace(tmp, out)
             return

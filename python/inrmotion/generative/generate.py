@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import warnings
 from pathlib import Path
 
@@ -16,13 +14,29 @@ from inrmotion.generative.gmm_json import read_gmm_file
 from inrmotion.generative.sampler import LengthClampedWarning, sample_code
 
 
-def load_action_gmm(run_path: Path, action: str, action_names: list[str]):
+def fitted_actions(run_path: Path, action_names: list[str]) -> list[str]:
+    return [n for n in action_names if (Path(run_path) / "gmm" / action_file_name(n)).is_file()]
+
+
+def load_action_gmm(run_path: Path, action: str, action_names: list[str], run=None):
+    """The action's GMM file; a missing one says why (no training sequence, or not fitted) and what to run.
+    ``run``: the loaded run, whose training set and config tell the two apart."""
+    fitted = fitted_actions(run_path, action_names)
+    offer = (f"this run can generate: {', '.join(fitted)}" if fitted else
+             f"no action is fitted yet; run `inrmotion fit --run {run_path}` first")
     if action not in action_names:
-        raise UserError(f"--action '{action}' is not an action of {run_path}; choose one of {', '.join(action_names)}")
+        raise UserError(f"--action '{action}' is not an action of {run_path}; {offer}")
     path = Path(run_path) / "gmm" / action_file_name(action)
-    if not path.is_file():
-        raise UserError(f"{path}: no GMM for action '{action}'; run `inrmotion fit --run {run_path}` first")
-    return read_gmm_file(path)
+    if path.is_file():
+        return read_gmm_file(path)
+    if run is not None and not (run.dataset.labels() == action_names.index(action)).any():
+        subset = run.config.max_sequences
+        cause = (f"the '{run.config.preset}' preset trained on the first {subset} sequences only "
+                 "(--set max_sequences=null trains on all)" if subset is not None else
+                 "its dataset has no sequence of it")
+        raise UserError(f"--action '{action}': {run_path} had no training sequence of '{action}' ({cause}), so fit "
+                        f"made no GMM for it; {offer}")
+    raise UserError(f"{path}: no GMM for action '{action}'; run `inrmotion fit --run {run_path}` first")
 
 
 def generate(run_path: Path, action: str, length: int, seed: int, log=print, run=None) -> dict:
@@ -35,7 +49,7 @@ def generate(run_path: Path, action: str, length: int, seed: int, log=print, run
     if not 0 <= seed <= 0xFFFFFFFF:
         raise UserError(f"--seed {seed}: use an integer in [0, 4294967295]")
     run = run if run is not None else load_run(run_path)
-    gmm = load_action_gmm(run_path, action, list(run.dataset.action_names))
+    gmm = load_action_gmm(run_path, action, list(run.dataset.action_names), run=run)
     if gmm.beta_dim != run.beta_dim or gmm.alpha_dim != run.alpha_dim:
         raise UserError(f"{gmm.source}: beta/alpha dims {gmm.beta_dim}/{gmm.alpha_dim} do not match the run's "
                         f"{run.beta_dim}/{run.alpha_dim}; re-run `inrmotion fit --run {run_path}`")
@@ -56,6 +70,7 @@ def generate(run_path: Path, action: str, length: int, seed: int, log=print, run
         "metadata": {"run": str(run_path), "action": action, "requested_length": s.requested_length,
                      "length": s.length, "seed": seed, "interval": [iv["start"], iv["end"]],
                      "interval_index": s.interval, "component": s.component, "decoder": gmm.decoder,
+                     "conditioning": gmm.conditioning,
                      "joint_names": list(run.dataset.skeleton.joint_names),
                      "parents": [int(p) for p in run.dataset.skeleton.parents]},
     }
@@ -66,13 +81,8 @@ def save_npz(path: Path, result: dict) -> None:
     path = Path(path)
     if path.suffix != ".npz":
         raise UserError(f"--out {path}: use a .npz file name")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp.npz", dir=path.parent)
-    os.close(fd)
-    try:
-        arrays = {k: v for k, v in result.items() if isinstance(v, np.ndarray)}
-        np.savez(tmp, fps=np.float64(result["fps"]), metadata=np.array(json.dumps(result["metadata"])), **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    from inrmotion.atomic import atomic_write_bytes
+
+    arrays = {k: v for k, v in result.items() if isinstance(v, np.ndarray)}
+    atomic_write_bytes(path, lambda f: np.savez(f, fps=np.float64(result["fps"]),
+                                                metadata=np.array(json.dumps(result["metadata"])), **arrays))

@@ -14,8 +14,6 @@ from __future__ import annotations
 import base64
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -137,21 +135,19 @@ def gmm_file_dict(action: str, decoder: str, composition: str, alpha_mean, fits:
 
 
 def write_json_atomic(path: Path, data: dict) -> int:
-    """Write compact JSON via a temp file + rename; returns the byte size."""
-    from inrmotion.train.checkpoint import remove_stale_temps
+    """Write compact JSON via a temp file + rename (inrmotion.atomic: the umask's mode); returns the byte size."""
+    import io
+
+    from inrmotion.atomic import atomic_write_bytes
+
+    def dump(f):  # streamed, as json.dump writes it: a 2 MB file is never built in memory twice
+        text = io.TextIOWrapper(f, encoding="utf-8")
+        json.dump(data, text, separators=(",", ":"), allow_nan=False)
+        text.flush()
+        text.detach()  # leave the file to atomic_write_bytes (fsync, mode, rename)
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    remove_stale_temps(path)  # a killed earlier write's temp file
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, separators=(",", ":"), allow_nan=False)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write_bytes(path, dump)
     return path.stat().st_size
 
 
