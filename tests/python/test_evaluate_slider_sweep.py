@@ -61,3 +61,24 @@ def test_sweep_of_the_shipped_jump_covers_every_length_and_sees_the_unbounded_sa
     md = SW.render_markdown({"seeds": 4, "near_identical_m": 0.02, "plausibility_bar": 1.5,
                              "actions": {"jump": mutant}}, "mutant")
     assert "| jump | 60 (" in md and "76–" in md
+
+
+def test_largest_rotation_step_finds_a_pop():
+    from scipy.spatial.transform import Rotation
+
+    from inrmotion.evaluate.progress import largest_rotation_step
+
+    angles = np.concatenate([np.linspace(0, 30, 20), [170.0], np.linspace(172, 190, 10)])  # a 140° flip
+    R = Rotation.from_euler("y", angles[:, None], degrees=True).as_matrix()
+    assert largest_rotation_step(R) == pytest.approx(140.0, abs=1e-6)
+    assert largest_rotation_step(R[:20]) == pytest.approx(30 / 19, abs=1e-6)
+
+
+def test_sweep_counts_pops_against_the_real_fastest_turn(jump):
+    run, gmm, a, rec, betas, lengths = jump
+    pop = SW.real_pop_threshold(run, a)
+    assert 10 < pop < 180  # twice the real jumps' fastest one-frame root turn
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = SW.sweep_action(run, gmm, a, rec, betas, lengths, seeds=2)
+    assert s["pop_threshold_deg"] == pop and all(0.0 <= r["pops"] <= 1.0 for r in s["rows"])

@@ -65,6 +65,17 @@ def rotation_travelled(rotations: np.ndarray) -> float:
     return float(np.degrees(np.arccos(cos)).sum())
 
 
+def largest_rotation_step(rotations: np.ndarray) -> float:
+    """The largest one-frame rotation angle (degrees) of rotations [T, 3, 3]: a "pop" where the body flips
+    between two frames (real root turns reach ~34° per frame on the embedded set)."""
+    R = np.asarray(rotations, np.float64)
+    if R.shape[0] < 2:
+        return 0.0
+    rel = np.einsum("tji,tjk->tik", R[:-1], R[1:])
+    cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+    return float(np.degrees(np.arccos(cos)).max())
+
+
 def heading(rotations: np.ndarray) -> np.ndarray:
     """Per frame the heading (degrees) of rotations [T, 3, 3]: the angle of their twist about world +Y
     (swing-twist decomposition), 0 for the identity. Pitch (a flip) and roll (a cartwheel) leave it alone."""

@@ -11,6 +11,8 @@ scored three ways:
   time-normalised as in completeness; docs/evaluation.md);
 - **near-identical seed pairs**: the share of seed pairs whose motions differ by less than
   ``NEAR_IDENTICAL_M`` (root-relative, mean over frames and joints) — "New sample" that gives the same motion.
+- **pops**: the share of draws whose root turns more in one frame than ``POP_FACTOR`` × the fastest one-frame
+  root turn of the action's real sequences — a body that flips between two frames.
 
 Each action's worst lengths are listed, so a failure at one slider position cannot hide in a median.
 """
@@ -29,11 +31,22 @@ from inrmotion.evaluate.progress import whole_motion_features
 
 NEAR_IDENTICAL_M = 0.02  # 2 cm mean joint offset: a difference a viewer does not see (docs/evaluation.md)
 WORST = 3  # lengths listed per action and measure
+POP_FACTOR = 2.0  # a one-frame root turn over twice the real maximum is a pop
 
 
-def _decode(run, codes: np.ndarray, length: int) -> np.ndarray:
+def _decode(run, codes: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray]:
+    """(joints [S, T, J, 3], root rotations [S, T, 3, 3])."""
     with torch.no_grad():
-        return run.decode(torch.as_tensor(codes, dtype=torch.float32), int(length))["joints"].numpy()
+        out = run.decode(torch.as_tensor(codes, dtype=torch.float32), int(length))
+    return out["joints"].numpy(), out["rotations"].numpy()[:, :, 0]
+
+
+def real_pop_threshold(run, action: int) -> float:
+    """POP_FACTOR × the largest one-frame root rotation over the action's real sequences (degrees)."""
+    from inrmotion.evaluate.progress import largest_rotation_step
+
+    seqs = [s for s in run.dataset.sequences if int(s.action) == action]
+    return POP_FACTOR * max(largest_rotation_step(s.rotations[:, 0]) for s in seqs)
 
 
 def near_identical_share(joints: np.ndarray, threshold: float = NEAR_IDENTICAL_M) -> float:
@@ -46,25 +59,30 @@ def near_identical_share(joints: np.ndarray, threshold: float = NEAR_IDENTICAL_M
 
 def sweep_action(run, gmm, action: int, recognizer, training_betas: np.ndarray, trained_lengths,
                  seeds: int = 8) -> dict:
+    from inrmotion.evaluate.progress import largest_rotation_step
     from inrmotion.generative.sampler import sample_code
 
     lo, hi = gmm.spans[0][0], gmm.spans[-1][1]
     trained = {int(n) for n in trained_lengths}
+    pop = real_pop_threshold(run, action)
     rows = []
     for length in range(lo, hi + 1):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             draws = [sample_code(gmm, length, s, warn=False) for s in range(seeds)]
-        joints = _decode(run, np.stack([d.code for d in draws]), length)
+        joints, root = _decode(run, np.stack([d.code for d in draws]), length)
         logits = recognizer.features(_whole(recognizer, joints))[1]
         rows.append({"length": length, "trained": length in trained,
                      "distance": float(np.median([nearest_code_distance(d.beta, training_betas) for d in draws])),
                      "accuracy": float(np.mean(np.argmax(logits, axis=1) == action)),
-                     "near_identical": near_identical_share(joints)})
+                     "near_identical": near_identical_share(joints),
+                     "pops": float(np.mean([largest_rotation_step(r) > pop for r in root]))})
     reference = float(np.median([r["distance"] for r in rows if r["trained"]]))
     for r in rows:
         r["plausibility"] = r.pop("distance") / reference
-    return summarise(rows, reference)
+    out = summarise(rows, reference)
+    out["pop_threshold_deg"] = pop
+    return out
 
 
 def _whole(recognizer, joints: np.ndarray) -> np.ndarray:
@@ -86,6 +104,8 @@ def summarise(rows: list[dict], reference: float) -> dict:
             "accuracy_worst": worst("accuracy", False),
             "near_identical_mean": float(np.mean([r["near_identical"] for r in rows])),
             "near_identical_worst": worst("near_identical", True),
+            "pops_mean": float(np.mean([r["pops"] for r in rows])),
+            "pops_worst": worst("pops", True),
             "rows": rows}
 
 
@@ -111,18 +131,20 @@ def render_markdown(sweep: dict, title: str) -> str:
              f"(python/inrmotion/evaluate/slider_sweep.py). Plausibility = median distance of drawn codes to the "
              f"nearest training code over its median at trained lengths (bar ≤ {sweep['plausibility_bar']}); "
              f"accuracy = share of draws the recognizer assigns to the action (whole motion); near-identical = "
-             f"share of seed pairs closer than {sweep['near_identical_m'] * 100:.0f} cm. Worst lengths as "
-             "[length, value].", "",
+             f"share of seed pairs closer than {sweep['near_identical_m'] * 100:.0f} cm; pops = share of draws "
+             "whose root turns more in one frame than twice the action's fastest real one-frame turn. Worst "
+             "lengths as [length, value].", "",
              "| action | lengths (untrained) | plausibility worst | lengths over bar | accuracy mean (untrained) | "
-             "accuracy worst | near-identical mean | near-identical worst |",
-             "|---|---|---|---|---|---|---|---|"]
+             "accuracy worst | near-identical mean | near-identical worst | pops mean | pops worst |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name, s in sweep["actions"].items():
         over = s["plausibility_over_bar"]
         over_text = "none" if not over else f"{len(over)}: {_ranges(over)}"
         acc_u = "–" if s["accuracy_untrained"] is None else f"{s['accuracy_untrained']:.2f}"
         lines.append(f"| {name} | {s['lengths']} ({s['untrained_lengths']}) | {_pairs(s['plausibility_worst'])} | "
                      f"{over_text} | {s['accuracy_mean']:.2f} ({acc_u}) | {_pairs(s['accuracy_worst'])} | "
-                     f"{s['near_identical_mean']:.2f} | {_pairs(s['near_identical_worst'])} |")
+                     f"{s['near_identical_mean']:.2f} | {_pairs(s['near_identical_worst'])} | "
+                     + (f"{s['pops_mean']:.2f} | {_pairs(s['pops_worst'])} |" if "pops_mean" in s else "– | – |"))
     return "\n".join(lines) + "\n"
 
 
