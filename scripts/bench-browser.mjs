@@ -4,6 +4,8 @@
 // one, GMM sample time, JS time per animation frame with 6 compare panels. Medians: the machine is shared.
 // Usage: node scripts/bench-browser.mjs [--model NAME] [--runs N] [--json PATH] [--md PATH] [--dist DIR]
 //        [--baseline-dist DIR --baseline-rev REV]   (after `vite build`; scripts/bench.sh --baseline REV builds REV)
+//        [--only figures]   just the 6-panel compare per figure (body / sticks / both, and REV's build when given):
+//                           docs/performance-figures.json and the "## Browser: the body (issue 27)" section
 import { spawn } from 'node:child_process';
 import { createReadStream, existsSync, mkdirSync, readFileSync, readdirSync, renameSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
@@ -25,6 +27,7 @@ const PY = 'python/.venv/bin/python';
 const DIST = resolve(opt('dist', 'dist')); // the build to serve
 const BASELINE_DIST = opt('baseline-dist', null); // an older build: cold loads of both alternate in this run
 const BASELINE_REV = opt('baseline-rev', '?');
+const ONLY = opt('only', null);
 const VARIANTS = `${DIST}/bench`; // graph variants the native bench exports, served by vite preview as bench/…
 // The runs the shipped decoders were exported from: committed packed (reports/shipped-runs/, docs/training.md)
 const RUN_DIRS = MODEL === 'default'
@@ -99,6 +102,78 @@ async function startNative() {
   };
 }
 
+/**
+ * JS time per animation frame of the 6-panel compare view for each figure (and, with --baseline-dist, REV's build,
+ * which has no figure option: today's sticks): one page per contender, kept open, measured in interleaved
+ * 3-second blocks so every contender meets the same load; medians over all blocks.
+ */
+async function figureFrames(blocks = 4, seconds = 3) {
+  const q = 'view=compare&preset=seeds&panels=6';
+  const contenders = [['sticks', `figure=sticks&${q}`], ['body', `figure=body&${q}`], ['both', `figure=both&${q}`]];
+  const pages = [];
+  let baseServer = null;
+  for (const [name, search] of contenders) pages.push([name, await openPage(search)]);
+  if (BASELINE_DIST) {
+    baseServer = await serveStatic(BASELINE_DIST, PORT + 13);
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    const page = await context.newPage();
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(`http://127.0.0.1:${PORT + 13}/?${q}${MODEL === 'default' ? '' : `&model=${MODEL}`}`);
+    await page.waitForFunction(() => window.inrMotion?.readyAt, null, { timeout: 120_000 });
+    pages.push([`baseline ${BASELINE_REV}`, { page, context, errors }]);
+  }
+  for (const [, { page }] of pages) {
+    await page.waitForFunction(() => window.inrMotion.panels.length === 6 && window.inrMotion.panels.every((p) => p.frames > 0), null, { timeout: 120_000 });
+  }
+  // Only the page being measured plays (Space toggles the shared clock); the others draw nothing meanwhile.
+  const setPlaying = async (page, on) => {
+    if ((await page.evaluate(() => window.inrMotion.playing)) !== on) await page.keyboard.press('Space');
+    await page.waitForFunction((v) => window.inrMotion.playing === v, on);
+  };
+  for (const [, { page }] of pages) await setPlaying(page, false);
+  const times = Object.fromEntries(pages.map(([n]) => [n, []]));
+  for (let b = 0; b < blocks; b++) {
+    for (const [name, { page }] of pages) {
+      await page.bringToFront();
+      await setPlaying(page, true);
+      await page.evaluate(() => window.inrMotion.resetFrameTimes());
+      await page.waitForTimeout(seconds * 1000);
+      times[name].push(...(await page.evaluate(() => window.inrMotion.frameTimes())));
+      await setPlaying(page, false);
+    }
+  }
+  const out = {};
+  for (const [name, { context, errors }] of pages) {
+    out[name] = { median: median(times[name]), p95: quantile(times[name], 0.95), frames: times[name].length, seconds: blocks * seconds };
+    log(`6 panels, ${name}: JS per frame median ${out[name].median.toFixed(2)} ms (p95 ${out[name].p95.toFixed(2)}) over ${times[name].length} frames`);
+    errors.forEach((e) => log(`console error (${name}): ${e}`));
+    await context.close();
+  }
+  if (baseServer) await new Promise((r) => baseServer.close(r));
+  return out;
+}
+
+/** The "## Browser: the body (issue 27)" section of docs/performance.md from figureFrames' results. */
+function figureSection(r, date) {
+  const f = (v) => v.toFixed(2);
+  const ref = r[`baseline ${BASELINE_REV}`] ?? r.sticks;
+  return [
+    '## Browser: the body (issue 27)',
+    '',
+    `Measured by \`${BASELINE_DIST ? `bash scripts/bench.sh --baseline ${BASELINE_REV} --only figures` : 'npm run bench -- --only figures'}\` on ${date.slice(0, 16).replace('T', ' ')} UTC (headless Chromium,`,
+    'SwiftShader WebGL, the shared 2-core machine): JS time per animation frame of the compare view with 6 panels',
+    '(`view=compare&preset=seeds&panels=6`), one page per contender, interleaved 3-second blocks, medians of every frame.',
+    `${BASELINE_DIST ? `"Before" is the build of ${BASELINE_REV} (sticks only, no figure option) in the same run.` : '"Before" is figure=sticks (the drawing path of the build before the body).'}`,
+    'Target (issue 27): the body within 1.5× of before.',
+    '',
+    '| Contender | JS per frame, median | p95 | frames | vs before |',
+    '| --- | --- | --- | --- | --- |',
+    ...Object.entries(r).map(([name, x]) => `| ${name} | ${f(x.median)} ms | ${f(x.p95)} ms | ${x.frames} | ${f(x.median / ref.median)}× |`),
+    '',
+  ].join('\n');
+}
+
 /** Both builds served alike (vite preview's isolation headers, no compression) for the cold-load pair. */
 function serveStatic(dir, port) {
   const root = resolve(dir);
@@ -127,6 +202,30 @@ const loadTimeline = (page) =>
     })),
     first_motion: window.inrMotion.readyAt,
   }));
+
+if (ONLY === 'figures') {
+  try {
+    results.frame_js_ms_6_panels_by_figure = await figureFrames();
+  } finally {
+    await browser.close();
+    await new Promise((r) => server.httpServer.close(r));
+  }
+  results.load_average_end = os.loadavg();
+  atomicWrite('docs/performance-figures.json', `${JSON.stringify(results, null, 1)}\n`);
+  let md = existsSync(MD) ? readFileSync(MD, 'utf8') : '# Performance\n\n';
+  const section = figureSection(results.frame_js_ms_6_panels_by_figure, results.date);
+  const at = md.search(/^## Browser: the body \(issue 27\)\s*$/m);
+  if (at >= 0) {
+    const rest = md.slice(at + 1);
+    const next = rest.search(/^## /m);
+    md = md.slice(0, at) + section + (next >= 0 ? `\n${rest.slice(next)}` : '');
+  } else {
+    md = `${md.trimEnd()}\n\n${section}`;
+  }
+  atomicWrite(MD, md.endsWith('\n') ? md : `${md}\n`);
+  log('wrote docs/performance-figures.json and the "## Browser: the body (issue 27)" section of docs/performance.md');
+  process.exit(0);
+}
 
 mkdirSync(VARIANTS, { recursive: true });
 let native = null;
@@ -340,7 +439,7 @@ const rows = [
     ),
   ),
   ...Object.entries(results.sample_us).map(([id, r]) => [`GMM sample, one code (${dec(id)}, β ${r.beta_dim}-d, ${r.covariance} covariance)`, `${f(r.median, 1)} µs`, '≤ 50 µs']),
-  ['JS time per animation frame, compare view with 6 panels (median; p95)', `${f(results.frame_js_ms_6_panels.median)} ms; ${f(results.frame_js_ms_6_panels.p95)} ms`, '—'],
+  ['JS time per animation frame, compare view with 6 panels, default figure (body since issue 27; median; p95)', `${f(results.frame_js_ms_6_panels.median)} ms; ${f(results.frame_js_ms_6_panels.p95)} ms`, '—'],
   ['Shipped model folder', `${f(results.model_bytes / 1e6, 1)} MB`, '≤ 15 MB'],
 ];
 const target = (id) => (id === 'mlp' ? ['browser / PyTorch eager', 1.0] : ['browser / native ORT', 1.5]);

@@ -26,6 +26,8 @@ import { panelsFor } from '../views/presets';
 import type { PanelRequest } from '../views/presets';
 import { FrameStats, startLoop } from './animate';
 import { installProbe } from './probe';
+import { ViewRecorder } from './record-view';
+import { VideoControls } from '../ui/video-controls';
 import type { Probe } from './probe';
 
 const DEBOUNCE_MS = 120;
@@ -39,6 +41,7 @@ export class App {
   private readonly controls: Controls;
   private readonly playback: PlaybackBar;
   private readonly stats = new FrameStats();
+  private readonly recorder: ViewRecorder;
   private readonly probe: Probe;
   private readonly brokenDecoders = new Set<string>();
   private readonly brokenGmms = new Set<string>();
@@ -66,6 +69,8 @@ export class App {
     this.rig.controls.addEventListener('change', () => (this.dirty = true));
     this.view = new PanelView(renderer, createStage(), this.rig, byId('panels-overlay'), generator.model.skeleton, () => this.invalidate());
     this.view.setFigure(this.state.figure);
+    this.recorder = new ViewRecorder(renderer, this.view, () => generator.model.fps);
+    new VideoControls((repeats, signal, onProgress) => this.record(repeats, signal, onProgress));
     this.controls = new Controls(this.manifest.actions, this.manifest.decoders, generator.model.fps, (c, o) => this.update(c, o?.debounce ?? false), Boolean(this.manifest.real_samples));
     this.playback = new PlaybackBar(this.clock);
     this.clock.fps = generator.model.fps;
@@ -249,7 +254,19 @@ export class App {
     this.probe.lastInferenceMs = m.inferenceMs;
   }
 
+  private async record(repeats: number, signal: AbortSignal, onProgress: (done: number, total: number) => void): Promise<string> {
+    const s = this.state;
+    const name = `${s.view === 'single' ? s.action : s.view === 'compare' ? `compare-${s.preset}-${s.action}` : 'gallery'}-${s.length}f-seed${s.seed}-${s.decoder}`;
+    try {
+      const v = await this.recorder.record({ repeats, name, showTrail: this.showTrail, onProgress, signal });
+      return `Saved ${v.name}: ${v.frames} frames, ${v.width}×${v.height}, ${v.codec === 'avc' ? 'H.264 MP4' : `${v.codec.toUpperCase()} WebM`}.`;
+    } finally {
+      this.dirty = true; // redraw the clock's frame
+    }
+  }
+
   private frame(dt: number): void {
+    if (this.recorder.busy) return void this.playback.sync(); // the recording draws the frames
     this.clock.tick(dt);
     this.rig.update();
     if (this.clock.playing || this.dirty) {

@@ -17,13 +17,17 @@ export async function exportClip(clip: MotionClip, format: DownloadFormat): Prom
 
 /** Saves through a temporary link: the browser's own download, no server. */
 export async function downloadClip(clip: MotionClip, format: DownloadFormat): Promise<string> {
-  const blob = await exportClip(clip, format);
   const name = `${clip.name}.${format}`;
+  saveBlob(await exportClip(clip, format), name);
+  return name;
+}
+
+/** The browser's own download of `blob` as `name`. */
+export function saveBlob(blob: Blob, name: string): void {
   const url = URL.createObjectURL(blob);
   const a = Object.assign(document.createElement('a'), { href: url, download: name });
   document.body.append(a);
   a.click();
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 0);
-  return name;
 }

@@ -195,6 +195,20 @@ export class PanelView {
     return this.panels.map((p) => p.motion);
   }
 
+  /** Frames of the longest motion shown (one pass of a recording). */
+  frameCount(): number {
+    return Math.max(0, ...this.panels.map((p) => p.motion?.frames ?? 0));
+  }
+
+  /** Each panel's label and where its cell is on the canvas (CSS px), for burning the labels into a video. */
+  captions(): { title: string; details: string; x: number; y: number; w: number; h: number }[] {
+    const canvas = this.renderer.domElement.getBoundingClientRect();
+    return this.panels.map((p) => {
+      const r = p.el.getBoundingClientRect();
+      return { title: p.spec.title, details: p.spec.details, x: r.left - canvas.left, y: r.top - canvas.top, w: r.width, h: r.height };
+    });
+  }
+
   /** Seconds of the longest motion shown. */
   duration(): number {
     return Math.max(0, ...this.panels.map((p) => (p.motion ? durationOf(p.motion) : 0)));
