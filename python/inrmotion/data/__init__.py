@@ -6,9 +6,10 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
-from inrmotion.data.dataset import MotionDataset, MotionSequence
-from inrmotion.data.skeleton import Skeleton, deepmimic_skeleton
 from inrmotion.errors import UserError
+
+_LAZY = {"MotionDataset": "inrmotion.data.dataset", "MotionSequence": "inrmotion.data.dataset",
+         "Skeleton": "inrmotion.data.skeleton", "deepmimic_skeleton": "inrmotion.data.skeleton"}
 
 DATASET_NAMES = ("deepmimic", "humanact12", "bvh")
 _BUILT: dict = {}
@@ -46,6 +47,18 @@ def load_dataset(name: str = "deepmimic", path=None, seed: int = 0, options: dic
             raise UserError("dataset 'bvh': no --path given; point it at a folder DIR/<action>/*.bvh")
         return load_bvh_dataset(path, options)
     raise UserError(f"dataset '{name}' is unknown; choose one of {', '.join(DATASET_NAMES)}")
+
+
+def __getattr__(name: str):
+    """Lazy re-exports (PEP 562): `import inrmotion.data.cli` must not import torch (a fast `inrmotion --help`)."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    from importlib import import_module
+
+    value = getattr(import_module(module), name)
+    globals()[name] = value
+    return value
 
 
 __all__ = ["MotionDataset", "MotionSequence", "Skeleton", "deepmimic_skeleton", "load_dataset", "DATASET_NAMES"]

@@ -33,6 +33,17 @@ def bvh_options(args) -> dict | None:
     return d or None
 
 
+def window_note(ds, options: dict | None) -> str | None:
+    """--window cuts every take into windows of one length: say that variable length is gone."""
+    window = (options or {}).get("window")
+    lengths = ds.lengths()
+    if window is None or len(set(int(n) for n in lengths)) != 1:
+        return None
+    return (f"every sequence is {int(lengths[0])} frames (--window {window}): the model learns that one length, "
+            f"so fit, generate and the app's length slider offer only {int(lengths[0])} frames; leave out --window "
+            "to keep the takes' own, variable lengths")
+
+
 def register(subparsers) -> None:
     data = subparsers.add_parser("data", help="inspect the motion datasets")
     sub = data.add_subparsers(dest="data_command", required=True, metavar="SUBCOMMAND")
@@ -56,7 +67,10 @@ def register(subparsers) -> None:
 def _info(args) -> int:
     from inrmotion.data.preview import info_text
 
-    print(info_text(load_dataset(args.dataset, path=args.path, seed=args.seed, options=bvh_options(args))))
+    ds = load_dataset(args.dataset, path=args.path, seed=args.seed, options=bvh_options(args))
+    print(info_text(ds))
+    if (note := window_note(ds, bvh_options(args))) is not None:
+        print(f"\nnote: {note}")
     return 0
 
 

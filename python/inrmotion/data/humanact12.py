@@ -34,6 +34,14 @@ MAX_MEAN_FK_ERROR_M = 0.10
 def _read(path: Path) -> dict:
     if not path.is_file():
         raise UserError(f"{path}: file not found; download ACTOR's humanact12poses.pkl and pass it with --path")
+    with open(path, "rb") as f:
+        head = f.read(64)
+    # A pickle (protocol >= 2) starts with PROTO (0x80), a compressed joblib file with its codec's magic bytes;
+    # text is neither, and unpickling it fails with a meaningless KeyError: name what it is instead.
+    if not head or all(32 <= c < 127 or c in (9, 10, 13) for c in head):
+        kind = "empty" if not head else "JSON text" if head.lstrip()[:1] in (b"{", b"[") else "a text file"
+        raise UserError(f"{path}: is {kind}, not a Python pickle; expected ACTOR's humanact12poses.pkl "
+                        "(a joblib/pickle dict of poses, joints3D and y)")
     try:
         import joblib
 
@@ -94,6 +102,12 @@ def detect_up_axis(path: Path, joints: list[np.ndarray]) -> str:
     """The world axis the body's pelvis -> head direction points along, averaged over every frame: HumanAct12
     copies are Y-up (SMPL's frame) or Z-up (re-exported for Blender and mocap tools)."""
     spine = np.concatenate([P[:, HEAD] - P[:, PELVIS] for P in joints]).mean(axis=0)
+    if float(np.linalg.norm(spine)) < 0.05:  # no up axis to find: a body needs its head away from its pelvis
+        extent = float(max(np.ptp(P.reshape(-1, 3), axis=0).max() for P in joints))
+        raise UserError(f"{path}: field 'joints3D' has head and pelvis {float(np.linalg.norm(spine)):.3f} m apart "
+                        f"on average (all joints span {extent:.3f} m)"
+                        + ("; the joints are all zero" if extent == 0 else "")
+                        + "; expected SMPL-24 joint positions in metres, as in ACTOR's humanact12poses.pkl")
     axis = int(np.argmax(np.abs(spine)))
     up = f"{'+' if spine[axis] > 0 else '-'}{'xyz'[axis]}"
     if up not in UP_TO_Y:
@@ -130,7 +144,11 @@ def load_humanact12(path) -> MotionDataset:
         labels.append(y)
     missing = [ACTION_NAMES[a] for a in range(len(ACTION_NAMES)) if a not in labels]
     if missing:
-        raise UserError(f"{path}: field 'y' has no sequence of class(es) {missing}; every action needs one")
+        raise UserError(f"{path}: field 'y' has no sequence of class(es) {missing}; every one of HumanAct12's "
+                        f"{len(ACTION_NAMES)} classes needs one (each class's action code is learnt and its GMM "
+                        "fitted from its own sequences, and the labels 0..11 are the published recognizer's); use "
+                        "the whole humanact12poses.pkl, or put other data in a BVH folder (--dataset bvh), whose "
+                        "classes are its sub-folders")
     offsets = estimate_offsets(rotations, joints)
     skeleton = Skeleton(joint_names=list(SMPL_JOINTS), parents=list(SMPL_PARENTS), offsets=offsets,
                         mirror=smpl_mirror(), lateral_axis=0,

@@ -44,7 +44,7 @@ def cmd_recognizer_train(args) -> int:
     if not args.out:
         for path in (out, out.with_suffix(".json")):  # before the (minutes-long) training
             check_file_out(path, force=args.force, flag="recognizer")
-    cfg = RecognizerTrainConfig(epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
+    cfg = RecognizerTrainConfig(**_given(args, ("epochs", "batch_size", "lr", "seed")))
     rec = train_recognizer(dataset, cfg)
     save_recognizer(rec, out)
     print(f"inrmotion recognizer train: {dataset.name} ({len(dataset)} sequences, fingerprint "
@@ -65,8 +65,7 @@ def cmd_evaluate(args) -> int:
     for suffix in (".json", ".md"):  # before anything loads: the protocol takes minutes
         check_file_out(Path(args.out) / f"{name}{suffix}", force=args.force, flag="report")
     _setup(args.threads)
-    cfg = EvalConfig(replications=args.replications, seed=args.seed, diversity_pairs=args.diversity_pairs,
-                     multimodality_pairs=args.multimodality_pairs).validate()
+    cfg = EvalConfig(**_given(args, ("replications", "seed", "diversity_pairs", "multimodality_pairs"))).validate()
     start = time.perf_counter()
     run = load_any_run(args.run)
     gmms = None  # ACTOR samples its prior N(0, I): no GMMs
@@ -74,6 +73,12 @@ def cmd_evaluate(args) -> int:
         gmms = load_run_gmms(args.run, list(run.dataset.action_names), run.dataset.labels())
         check_gmms(gmms, run)
     rec_path = Path(args.recognizer) if args.recognizer else default_recognizer_path(run.dataset.name)
+    if not rec_path.is_file():  # the recognizer must be trained on this run's dataset: --run says which
+        from inrmotion.errors import UserError
+
+        raise UserError(f"{rec_path}: recognizer not found; train one on this run's dataset with "
+                        f"`inrmotion recognizer train --run {args.run} --out {rec_path}` (minutes on 2 cores), "
+                        "or pass --recognizer FILE")
     recognizer = load_recognizer(rec_path)
     recognizer.check_dataset(run.dataset, str(rec_path), args.run)  # fail before any sampling
     result = evaluate(run, gmms, recognizer, cfg)
@@ -104,37 +109,40 @@ def cmd_ablations(args) -> int:
     return 0
 
 
-def register(sub) -> None:
-    from inrmotion.evaluate.protocol import EvalConfig
-    from inrmotion.evaluate.recognizer_train import RecognizerTrainConfig
+def _given(args, names) -> dict:
+    """The flags the user gave (None: not given): the config dataclass keeps the one copy of each default."""
+    return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
+
+def register(sub) -> None:
+    # No config import here: EvalConfig and RecognizerTrainConfig live beside torch code, and parsing must not
+    # import torch (a fast --help). Their defaults are stated in the help texts, which
+    # tests/python/test_cli_messages.py checks against the dataclasses.
     r = sub.add_parser("recognizer", help="the evaluation's motion recognizer (feature extractor)")
     rsub = r.add_subparsers(dest="recognizer_command", required=True, metavar="ACTION")
     t = rsub.add_parser("train", help="train the Action2Motion-style GRU recognizer on a real dataset")
-    rc = RecognizerTrainConfig()
     t.add_argument("--dataset", default="deepmimic", help="dataset name (default deepmimic)")
     t.add_argument("--dataset-path", default=None, help="dataset path (humanact12: ACTOR's pkl)")
     t.add_argument("--dataset-seed", type=int, default=0)
     t.add_argument("--run", default=None, help="train on this run's dataset instead (e.g. a subset run)")
-    t.add_argument("--epochs", type=int, default=rc.epochs)
-    t.add_argument("--batch-size", type=int, default=rc.batch_size)
-    t.add_argument("--lr", type=float, default=rc.lr)
-    t.add_argument("--seed", type=int, default=rc.seed)
+    t.add_argument("--epochs", type=int, default=None, help="training epochs (default 40)")
+    t.add_argument("--batch-size", type=int, default=None, help="windows per step (default 64)")
+    t.add_argument("--lr", type=float, default=None, help="Adam learning rate (default 0.003)")
+    t.add_argument("--seed", type=int, default=None, help="seed (default 0)")
     t.add_argument("--threads", type=int, default=1)
     t.add_argument("--out", default=None, help="artifact path (default reports/recognizer-<dataset>.pt)")
     t.add_argument("--force", action="store_true", help="replace the artifact (and its .json) if it exists")
     t.set_defaults(func=cmd_recognizer_train)
 
-    ec = EvalConfig()
     e = sub.add_parser("evaluate", help="FID / accuracy / diversity / multimodality / MMS + motion metrics of a run")
     e.add_argument("--run", required=True, help="a fitted run folder, e.g. runs/default-mlp")
     e.add_argument("--recognizer", default=None,
                    help="recognizer artifact (default reports/recognizer-<dataset>.pt), or Action2Motion's "
                         "published action_recognition_model_humanact12.tar for HumanAct12")
-    e.add_argument("--replications", type=int, default=ec.replications)
-    e.add_argument("--diversity-pairs", type=int, default=ec.diversity_pairs, help="S_d (default 200)")
-    e.add_argument("--multimodality-pairs", type=int, default=ec.multimodality_pairs, help="S_l (default 20)")
-    e.add_argument("--seed", type=int, default=ec.seed)
+    e.add_argument("--replications", type=int, default=None, help="protocol replications (default 20)")
+    e.add_argument("--diversity-pairs", type=int, default=None, help="S_d (default 200)")
+    e.add_argument("--multimodality-pairs", type=int, default=None, help="S_l (default 20)")
+    e.add_argument("--seed", type=int, default=None, help="seed (default 0)")
     e.add_argument("--threads", type=int, default=1)
     e.add_argument("--out", default="reports", help="report folder (default reports/)")
     e.add_argument("--force", action="store_true", help="replace the report's .json/.md if they exist")

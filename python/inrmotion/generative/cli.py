@@ -38,8 +38,11 @@ def cmd_generate(args) -> int:
         result = generate(Path(args.run), args.action, args.length, args.seed + i, run=run)
         save_motion(path, result, run.dataset.skeleton)
         m = result["metadata"]
-        print(f"inrmotion generate: {m['action']}, {m['length']} frames, seed {m['seed']} -> interval "
-              f"{m['interval']}, component {m['component']}; joints {tuple(result['joints'].shape)} -> {path}")
+        # Under length conditioning the "interval" is the action's whole trained range: not worth a mention.
+        picked = (f"interval {m['interval']}, component {m['component']}" if m.get("conditioning") != "length"
+                  else f"length-conditional GMM, component {m['component']}")
+        print(f"inrmotion generate: {m['action']}, {m['length']} frames, seed {m['seed']} -> {picked}; "
+              f"joints {tuple(result['joints'].shape)} -> {path}")
     return 0
 
 

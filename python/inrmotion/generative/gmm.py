@@ -23,9 +23,23 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.exceptions import ConvergenceWarning
-from sklearn.mixture import GaussianMixture
-from threadpoolctl import threadpool_limits
+
+# sklearn is imported on first use, not here: `inrmotion fit --help` reads this module's GMMConfig defaults
+# and must stay fast. GaussianMixture stays a module attribute (tests substitute a recording subclass).
+
+
+def _gaussian_mixture():
+    if "GaussianMixture" not in globals():
+        from sklearn.mixture import GaussianMixture
+
+        globals()["GaussianMixture"] = GaussianMixture
+    return globals()["GaussianMixture"]
+
+
+def __getattr__(name: str):
+    if name == "GaussianMixture":
+        return _gaussian_mixture()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 COVARIANCES = ("full", "diag")
@@ -79,7 +93,7 @@ class GMMFit:
 
     def as_sklearn(self) -> GaussianMixture:
         """A fitted sklearn GaussianMixture with these parameters (for score_samples / sample)."""
-        gm = GaussianMixture(n_components=self.components, covariance_type="full")
+        gm = _gaussian_mixture()(n_components=self.components, covariance_type="full")
         gm.weights_ = self.weights
         gm.means_ = self.means
         gm.covariances_ = self.covariances
@@ -185,12 +199,17 @@ def _search(x: np.ndarray, config: GMMConfig, seed: int, sequences=None, beta_di
     top = min(config.max_components, n)
     if sequences is not None and config.max_share < 1:
         top = max(1, min(top, int(len(np.unique(sequences)) * config.max_share)))
+    from sklearn.exceptions import ConvergenceWarning
+    from threadpoolctl import threadpool_limits
+
+    mixture = _gaussian_mixture()
+
     attempts, next_seed, last = 0, seed, None
     with threadpool_limits(limits=config.threads), warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         for m in range(top, 0, -1):
             for _ in range(config.max_attempts):
-                gm = GaussianMixture(n_components=m, covariance_type=config.covariance, reg_covar=config.reg_covar,
+                gm = mixture(n_components=m, covariance_type=config.covariance, reg_covar=config.reg_covar,
                                      max_iter=config.max_iter, random_state=next_seed)
                 next_seed += 1
                 attempts += 1
