@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # npm run bench: browser speed in headless Chromium (reported, not gating CI) with native baselines of the same
 # decoders in the same run (PyTorch eager and onnxruntime in python/.venv). Builds the app, serves it,
-# measures, writes docs/performance-browser.json and the "## Browser" section of docs/performance.md.
+# measures, writes docs/performance-browser.json and the "## Browser" section of docs/performance.md; then
+# `inrmotion bench cli` times the command line's --help and argument errors (python/benchmarks/bench_cli.json).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -21,3 +22,5 @@ while [ $# -gt 0 ]; do
   esac
 done
 node scripts/bench-browser.mjs --dist "$OUT/dist" "${args[@]}"
+# The command line's start-up (--help, argument errors): python/benchmarks/bench_cli.json, docs/performance.md.
+python/.venv/bin/python -m inrmotion bench cli

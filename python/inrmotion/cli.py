@@ -67,6 +67,10 @@ def main(argv: list[str] | None = None) -> int:
     except UserError as err:
         print(f"inrmotion {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # train reports its own resume line; the others write atomically
+        print(f"\ninrmotion {args.command}: interrupted; every file is either complete or untouched "
+              "(writes are atomic); run the command again", file=sys.stderr)
+        return 130
     return int(result or 0)
 
 
