@@ -139,6 +139,33 @@ test.describe('phone, touch cancelled', () => {
     const v0 = Number(await timeline.inputValue());
     await expect.poll(async () => Number(await timeline.inputValue())).not.toBe(v0);
   });
+
+  test('a touch that lands on the frame the scrubber already shows still pauses playback', async ({ page }) => {
+    // The cause of an intermittent failure of the test above: when the clock happened to show the touched
+    // frame, the touch changed no value, fired no 'input' and playback ran on. Made certain here: the page's
+    // animation frames are stopped (Playwright's clock), so playing does not move the shown frame.
+    await page.clock.install();
+    await page.goto(appUrl('length=90'));
+    await waitReady(page);
+    const timeline = page.locator('#timeline');
+    const tb = (await timeline.boundingBox())!;
+    const cdp = await page.context().newCDPSession(page);
+    const at = [{ x: tb.x + tb.width * 0.2, y: tb.y + tb.height / 2 }];
+    const tap = async () => {
+      await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: at });
+      await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+    };
+    await tap(); // moves the scrubber to the touched frame and pauses
+    await expect(page.getByRole('button', { name: 'Play', exact: true })).toBeVisible();
+    const touched = await timeline.inputValue();
+    await page.clock.pauseAt((await page.evaluate(() => Date.now())) + 1000);
+    await page.keyboard.press('Space');
+    await expect(page.getByRole('button', { name: 'Pause', exact: true })).toBeVisible();
+    await tap(); // the same frame: no value change
+    await expect(page.getByRole('button', { name: 'Play', exact: true })).toBeVisible();
+    expect(await timeline.inputValue()).toBe(touched);
+    await page.clock.resume();
+  });
 });
 
 test.describe('small window, 360 × 740', () => {

@@ -19,7 +19,12 @@ export class PlaybackBar {
     for (const s of SPEEDS) this.speed.append(new Option(`${s}×`, String(s), s === 1, s === clock.speed));
     this.speed.addEventListener('change', () => clock.setSpeed(Number(this.speed.value)));
     this.loop.addEventListener('change', () => clock.setLoop(this.loop.checked));
-    this.timeline.addEventListener('pointerdown', () => (this.scrubbing = true));
+    // A press on the scrubber pauses where it lands, also when it lands on the thumb's own frame: that fires
+    // no 'input', and playback would run on under a scrubber that stops following the clock while pressed.
+    this.timeline.addEventListener('pointerdown', () => {
+      this.scrubbing = true;
+      clock.setPlaying(false);
+    });
     // A touch that the browser takes over (a scroll) ends in pointercancel, not pointerup.
     for (const end of ['pointerup', 'pointercancel'] as const) window.addEventListener(end, () => (this.scrubbing = false));
     this.timeline.addEventListener('input', () => {
