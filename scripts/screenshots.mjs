@@ -1,5 +1,5 @@
-// README screenshots (docs/screenshots/main.png, compare.png) from the built app in headless Chromium.
-// Usage: npx vite build && node scripts/screenshots.mjs [--model NAME] [--action NAME]
+// README screenshots (docs/screenshots/main.png, compare.png, body.png) from the built app in headless Chromium.
+// Usage: npx vite build && node scripts/screenshots.mjs [--model NAME] [--action NAME] [--only main|compare|body]
 import { renameSync } from 'node:fs';
 import { chromium } from '@playwright/test';
 import { preview } from 'vite';
@@ -8,6 +8,7 @@ const args = process.argv.slice(2);
 const opt = (name, dflt) => (args.includes(`--${name}`) ? args[args.indexOf(`--${name}`) + 1] : dflt);
 const MODEL = opt('model', 'default');
 const ACTION = opt('action', 'cartwheel');
+const ONLY = opt('only', null);
 const PORT = 4177;
 
 const server = await preview({ preview: { port: PORT, strictPort: true, open: false }, logLevel: 'warn' });
@@ -34,8 +35,13 @@ async function shot(query, frameFraction, out) {
 }
 
 try {
-  await shot(`action=${ACTION}&length=90&seed=3&decoder=mlp&view=single`, 0.45, 'docs/screenshots/main.png');
-  await shot(`action=${ACTION}&length=60&seed=3&decoder=mlp&view=compare&preset=fig4`, 0.3, 'docs/screenshots/compare.png');
+  const shots = {
+    main: [`action=${ACTION}&length=90&seed=3&decoder=mlp&view=single`, 0.45],
+    compare: [`action=${ACTION}&length=60&seed=3&decoder=mlp&view=compare&preset=fig4`, 0.3],
+    // The body (issue 27) in the gallery: every action at once, as the mannequin
+    body: ['length=60&seed=3&decoder=mlp&view=gallery&figure=body', 0.35],
+  };
+  for (const [name, [query, at]] of Object.entries(shots)) if (!ONLY || ONLY === name) await shot(query, at, `docs/screenshots/${name}.png`);
 } finally {
   await browser.close();
   await new Promise((r) => server.httpServer.close(r));

@@ -34,7 +34,7 @@ async function recordAndRead(page: Page, loops: number) {
 test('one panel: frames × loops at the motion frame rate, the canvas size, MP4 H.264 or WebM', async ({ page }) => {
   await page.goto(appUrl('action=walk&length=40&seed=3'));
   await waitReady(page);
-  const [{ frames, fps }] = await page.evaluate(() => window.inrMotion!.panels);
+  const { frames, fps } = (await page.evaluate(() => window.inrMotion!.panels))[0]!;
   const v = await recordAndRead(page, 2);
   test.info().annotations.push({ type: 'codec', description: `${v.codec} in ${v.mime}` });
   console.log(`video.spec: recorded ${v.name}: ${v.codec} in ${v.mime}, ${v.width}x${v.height}, ${v.packets} frames`);

@@ -5,7 +5,7 @@
  */
 import type { WebGLRenderer } from 'three';
 import { saveBlob } from '../export/download';
-import { recordVideo, type Video } from '../export/video';
+import type { Video } from '../export/video';
 import type { PanelView } from '../views/panel-view';
 
 export interface RecordRequest {
@@ -30,6 +30,8 @@ export class ViewRecorder {
     const scale = gl.width / gl.clientWidth;
     this.busy = true;
     try {
+      // The encoder and muxer load on the first recording: they stay out of the start-up bundle.
+      const { recordVideo } = await import('../export/video');
       const captions = this.view.captions();
       const video = await recordVideo({
         frames: frames * req.repeats,
