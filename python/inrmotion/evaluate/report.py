@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
+
+from inrmotion.atomic import atomic_write_text  # noqa: F401  (comparison.py and ablations.py import it from here)
 
 FEATURE_COLUMNS = [("fid", "FID ↓", 3), ("accuracy", "Accuracy ↑", 3), ("diversity", "Diversity →", 3),
                    ("multimodality", "Multimodality →", 3), ("mms", "MMS →", 3)]
@@ -15,20 +15,6 @@ MOTION_COLUMNS = [("jerk_m_s3", "Jerk (m/s³)", 1), ("foot_skating_m_s", "Foot s
                   ("contact_fraction", "Contact fraction", 3), ("penetration_m", "Penetration (m)", 4),
                   ("penetrating_frames", "Frames > 1 cm below", 3),
                   ("bone_length_error_max_m", "Bone-length error max (m)", "e")]
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def cell(entry: dict | None, digits) -> str:
