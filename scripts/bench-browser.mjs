@@ -171,6 +171,9 @@ function figureSection(r, date) {
     '| --- | --- | --- | --- | --- |',
     ...Object.entries(r).map(([name, x]) => `| ${name} | ${f(x.median)} ms | ${f(x.p95)} ms | ${x.frames} | ${f(x.median / ref.median)}× |`),
     '',
+    `Body / before: ${f(r.body.median / ref.median)}× — the 1.5× target is ${r.body.median / ref.median <= 1.5 ? 'met' : 'missed'}. The frame counts are what`,
+    'SwiftShader managed in the same 12 s per contender (the CPU rasteriser, not our JavaScript, sets the frame rate there).',
+    '',
   ].join('\n');
 }
 
