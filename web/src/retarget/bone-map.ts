@@ -3,7 +3,7 @@
  * The roles are VRM's humanoid bone names (the one published vocabulary); each naming scheme the app meets —
  * Mixamo's `mixamorig:*`, CMU/BVH captures, HumanAct12's SMPL-24 and the embedded 15-joint humanoid — maps its
  * names onto them. What a rig lacks is named in one line, so a user knows which bone to add or rename.
- * Not yet wired to a loader: rest-pose alignment and the GLB writer are the next steps (docs/web.md).
+ * Not yet wired to a loader: rest-pose alignment, the .glb/.vrm loader and the skinned GLB writer are still to do.
  */
 
 export const ROLES = [
