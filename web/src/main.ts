@@ -45,6 +45,7 @@ async function main(): Promise<void> {
     errors.report(err);
     byId('loading-text').textContent = 'No model could be loaded.';
     loading.querySelector('.spinner')?.remove();
+    if (where.param !== null) loading.append(shippedModelOffer(where.param)); // the error panel says why
     document.body.dataset['state'] = 'failed';
     return;
   }
@@ -61,6 +62,20 @@ async function main(): Promise<void> {
   const generator = new MotionGenerator(folder, runtime);
   const app = new App(generator, renderer, notices, errors, extra, loadStart);
   fitToContainer(renderer, byId('viewport'), () => app.invalidate());
+}
+
+/** A link to this page without `?model=`: the shipped model, keeping the other URL state (action, seed…). */
+function shippedModelOffer(param: string): HTMLElement {
+  const url = new URL(location.href);
+  url.searchParams.delete('model');
+  const offer = document.createElement('span');
+  offer.className = 'loading-offer';
+  const link = document.createElement('a');
+  link.id = 'open-shipped-model';
+  link.href = url.href;
+  link.textContent = 'Open the shipped model instead';
+  offer.append(`"${param}" did not open (the error panel says why). `, link);
+  return offer;
 }
 
 main().catch((err: unknown) => {
