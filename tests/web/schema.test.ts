@@ -138,7 +138,9 @@ describe('malformed format-3 GMM files are rejected, naming the field', () => {
   }
 
   it('a diagonal length file needs no slope; an interval file needs no length fields', () => {
-    expect(lengthDiag.intervals[0].components[0].slope).toBeUndefined();
+    const noSlope = copy(lengthDiag); // gmm_formats.json's diagonal length file carries slopes: strip them
+    for (const c of noSlope.intervals[0].components) delete c.slope;
+    expect(gmmSchema.safeParse(noSlope).success).toBe(true);
     const g = copy(intervalFile);
     g.format_version = 3;
     g.conditioning = 'intervals';
