@@ -7,6 +7,7 @@ import copy
 from pathlib import Path
 
 from inrmotion.errors import UserError
+from inrmotion.lazy import lazy_getattr  # stdlib only
 
 _LAZY = {"MotionDataset": "inrmotion.data.dataset", "MotionSequence": "inrmotion.data.dataset",
          "Skeleton": "inrmotion.data.skeleton", "deepmimic_skeleton": "inrmotion.data.skeleton"}
@@ -49,16 +50,6 @@ def load_dataset(name: str = "deepmimic", path=None, seed: int = 0, options: dic
     raise UserError(f"dataset '{name}' is unknown; choose one of {', '.join(DATASET_NAMES)}")
 
 
-def __getattr__(name: str):
-    """Lazy re-exports (PEP 562): `import inrmotion.data.cli` must not import torch (a fast `inrmotion --help`)."""
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    from importlib import import_module
-
-    value = getattr(import_module(module), name)
-    globals()[name] = value
-    return value
-
+__getattr__ = lazy_getattr(__name__, _LAZY, globals())
 
 __all__ = ["MotionDataset", "MotionSequence", "Skeleton", "deepmimic_skeleton", "load_dataset", "DATASET_NAMES"]
