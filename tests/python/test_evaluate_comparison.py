@@ -9,7 +9,7 @@ from inrmotion.errors import UserError
 from inrmotion.evaluate.comparison import comparison_markdown, main
 
 REPORTS = Path(__file__).parents[2] / "reports"
-FILES = [str(REPORTS / f"{n}.json") for n in ("default-mlp", "default-transformer", "default-actor")]
+FILES = [str(REPORTS / f"{n}.json") for n in ("default-mlp", "default-transformer", "default-actor", "default-actor-budget")]
 
 
 def test_rows_and_bins_from_the_reports(tmp_path):
@@ -22,6 +22,9 @@ def test_rows_and_bins_from_the_reports(tmp_path):
     assert f"{g['fid']['mean']:.3f} ± {g['fid']['ci95']:.3f}" in row and f"{g['accuracy']['mean']:.3f}" in row
     for name in ("INR-Motion mlp", "INR-Motion transformer", "Real data (two passes)"):
         assert name in text
+    # every row names its training budget from its run's summary.json
+    budget = json.loads((REPORTS / "shipped-runs" / "default-actor-budget" / "summary.json").read_text())
+    assert f"{budget['epochs']} epochs, {budget['train_seconds']:.0f} s" in text
     mid = actor["length_bins"]["reconstructed"]["45-74"]["accuracy"]["mean"]
     assert f"{mid:.3f}" in text  # the bin around ACTOR's 60 training frames
     assert text == (REPORTS / "actor-comparison.md").read_text().replace(
