@@ -1,11 +1,11 @@
 // Browser benchmark (npm run bench): cold load → first motion (and a warm reload), decode time per decoder
 // (60 / 120 frames) against native baselines measured in the same run on the same machine (PyTorch eager and
-// native onnxruntime, 1 thread: python -m inrmotion.export.bench_decode), the decode levers of issue 17 one by
+// native onnxruntime, 1 thread: python -m inrmotion.export.bench_decode), the decode levers one by
 // one, GMM sample time, JS time per animation frame with 6 compare panels. Medians: the machine is shared.
 // Usage: node scripts/bench-browser.mjs [--model NAME] [--runs N] [--json PATH] [--md PATH] [--dist DIR]
 //        [--baseline-dist DIR --baseline-rev REV]   (after `vite build`; scripts/bench.sh --baseline REV builds REV)
 //        [--only figures]   just the 6-panel compare per figure (body / sticks / both, and REV's build when given):
-//                           docs/performance-figures.json and the "## Browser: the body (issue 27)" section
+//                           docs/performance-figures.json and the "## Browser: the body" section
 import { spawn } from 'node:child_process';
 import { createReadStream, existsSync, mkdirSync, readFileSync, readdirSync, renameSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
@@ -154,18 +154,18 @@ async function figureFrames(blocks = 4, seconds = 3) {
   return out;
 }
 
-/** The "## Browser: the body (issue 27)" section of docs/performance.md from figureFrames' results. */
+/** The "## Browser: the body" section of docs/performance.md from figureFrames' results. */
 function figureSection(r, date) {
   const f = (v) => v.toFixed(2);
   const ref = r[`baseline ${BASELINE_REV}`] ?? r.sticks;
   return [
-    '## Browser: the body (issue 27)',
+    '## Browser: the body',
     '',
     `Measured by \`${BASELINE_DIST ? `bash scripts/bench.sh --baseline ${BASELINE_REV} --only figures` : 'npm run bench -- --only figures'}\` on ${date.slice(0, 16).replace('T', ' ')} UTC (headless Chromium,`,
     'SwiftShader WebGL, the shared 2-core machine): JS time per animation frame of the compare view with 6 panels',
     '(`view=compare&preset=seeds&panels=6`), one page per contender, interleaved 3-second blocks, medians of every frame.',
     `${BASELINE_DIST ? `"Before" is the build of ${BASELINE_REV} (sticks only, no figure option) in the same run.` : '"Before" is figure=sticks (the drawing path of the build before the body).'}`,
-    'Target (issue 27): the body within 1.5× of before.',
+    'Target: the body within 1.5× of before.',
     '',
     '| Contender | JS per frame, median | p95 | frames | vs before |',
     '| --- | --- | --- | --- | --- |',
@@ -217,7 +217,7 @@ if (ONLY === 'figures') {
   atomicWrite('docs/performance-figures.json', `${JSON.stringify(results, null, 1)}\n`);
   let md = existsSync(MD) ? readFileSync(MD, 'utf8') : '# Performance\n\n';
   const section = figureSection(results.frame_js_ms_6_panels_by_figure, results.date);
-  const at = md.search(/^## Browser: the body \(issue 27\)\s*$/m);
+  const at = md.search(/^## Browser: the body\s*$/m);
   if (at >= 0) {
     const rest = md.slice(at + 1);
     const next = rest.search(/^## /m);
@@ -226,7 +226,7 @@ if (ONLY === 'figures') {
     md = `${md.trimEnd()}\n\n${section}`;
   }
   atomicWrite(MD, md.endsWith('\n') ? md : `${md}\n`);
-  log('wrote docs/performance-figures.json and the "## Browser: the body (issue 27)" section of docs/performance.md');
+  log('wrote docs/performance-figures.json and the "## Browser: the body" section of docs/performance.md');
   process.exit(0);
 }
 
@@ -317,7 +317,7 @@ try {
   }
   results.threads = 1;
 
-  // The levers of issue 17, each against the shipped graph with the app's options, round-robin in one page.
+  // The decode levers, each against the shipped graph with the app's options, round-robin in one page.
   const mlp = manifest.decoders.find((d) => d.id === 'mlp');
   const shippedUrl = (d) => `${base}models/${MODEL}/${d.onnx.file}`;
   const lever = async (d, frames, contenders) => {
@@ -442,7 +442,7 @@ const rows = [
     ),
   ),
   ...Object.entries(results.sample_us).map(([id, r]) => [`GMM sample, one code (${dec(id)}, β ${r.beta_dim}-d, ${r.covariance} covariance)`, `${f(r.median, 1)} µs`, '≤ 50 µs']),
-  ['JS time per animation frame, compare view with 6 panels, default figure (body since issue 27; median; p95)', `${f(results.frame_js_ms_6_panels.median)} ms; ${f(results.frame_js_ms_6_panels.p95)} ms`, '—'],
+  ['JS time per animation frame, compare view with 6 panels, default figure (the body; median; p95)', `${f(results.frame_js_ms_6_panels.median)} ms; ${f(results.frame_js_ms_6_panels.p95)} ms`, '—'],
   ['Shipped model folder', `${f(results.model_bytes / 1e6, 1)} MB`, '≤ 15 MB'],
 ];
 const target = (id) => (id === 'mlp' ? ['browser / PyTorch eager', 1.0] : ['browser / native ORT', 1.5]);

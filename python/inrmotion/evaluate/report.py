@@ -369,7 +369,7 @@ def markdown(result: dict, title: str | None = None) -> str:
         out += ["", render_markdown(result["slider_sweep"], "every length the app offers").rstrip()]
     out += domination_markdown(result)
     out += sampled_collapse_markdown(result)
-    out += ["", "## Quality bar (issue 5, shipped defaults)", ""]
+    out += ["", "## Quality bar (shipped defaults)", ""]
     out.append(table(["Criterion", "Measured", "Met"],
                      [[c, v, "–" if ok is None else ("yes" if ok else "**no**")]
                       for c, v, ok in quality_bar(result)]))

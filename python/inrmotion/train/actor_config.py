@@ -132,7 +132,7 @@ def default_actor() -> ActorConfig:
     cfg.preset = "default-actor"
     # Epoch-true: 300 epochs, 9,000 AdamW steps. Planned as ≈ 50 min from a 6-epoch calibration on loaded
     # cores; the shipped run took 1377 s (23 min, summary.json) against the INR Transformer's 3430 s, so it had
-    # 40 % of that budget (docs/training.md "ACTOR"; a budget-matched rerun is open work of issue 25).
+    # 40 % of that budget (docs/training.md "ACTOR"; the budget-matched rerun is default-actor-budget).
     cfg.epochs, cfg.checkpoint_every, cfg.deterministic, cfg.threads = 300, 10, True, 1
     cfg.model = ActorModelConfig(d_model=128, layers=2, heads=4, feedforward=256, dropout=0.0)
     cfg.optim = ActorOptimConfig(lr=5e-4, weight_decay=0.01, schedule="constant")
