@@ -55,25 +55,27 @@ def root_displacement(joints: np.ndarray) -> float:
     return float(np.linalg.norm(j[-1, 0, [0, 2]] - j[0, 0, [0, 2]]))
 
 
-def rotation_travelled(rotations: np.ndarray) -> float:
-    """Σ_t angle(R_{t−1}ᵀ R_t) in degrees for rotations [T, 3, 3]."""
+def rotation_steps(rotations: np.ndarray) -> np.ndarray:
+    """[T − 1] angle(R_{t−1}ᵀ R_t) in degrees for rotations [T, 3, 3]."""
     R = np.asarray(rotations, np.float64)
     if R.shape[0] < 2:
-        return 0.0
+        return np.zeros(0)
     rel = np.einsum("tji,tjk->tik", R[:-1], R[1:])  # R_{t-1}^T R_t
     cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
-    return float(np.degrees(np.arccos(cos)).sum())
+    return np.degrees(np.arccos(cos))
+
+
+def rotation_travelled(rotations: np.ndarray) -> float:
+    """Σ_t angle(R_{t−1}ᵀ R_t) in degrees for rotations [T, 3, 3]."""
+    steps = rotation_steps(rotations)
+    return float(steps.sum()) if steps.size else 0.0
 
 
 def largest_rotation_step(rotations: np.ndarray) -> float:
     """The largest one-frame rotation angle (degrees) of rotations [T, 3, 3]: a "pop" where the body flips
     between two frames (real root turns reach ~34° per frame on the embedded set)."""
-    R = np.asarray(rotations, np.float64)
-    if R.shape[0] < 2:
-        return 0.0
-    rel = np.einsum("tji,tjk->tik", R[:-1], R[1:])
-    cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
-    return float(np.degrees(np.arccos(cos)).max())
+    steps = rotation_steps(rotations)
+    return float(steps.max()) if steps.size else 0.0
 
 
 def heading(rotations: np.ndarray) -> np.ndarray:

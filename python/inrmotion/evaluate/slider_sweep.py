@@ -27,7 +27,7 @@ import torch
 
 from inrmotion.evaluate.novelty import root_relative
 from inrmotion.evaluate.plausibility import RATIO_BAR, nearest_code_distance
-from inrmotion.evaluate.progress import whole_motion_features
+from inrmotion.evaluate.progress import largest_rotation_step, normalised_windows
 
 NEAR_IDENTICAL_M = 0.02  # 2 cm mean joint offset: a difference a viewer does not see (docs/evaluation.md)
 WORST = 3  # lengths listed per action and measure
@@ -43,8 +43,6 @@ def _decode(run, codes: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray
 
 def real_pop_threshold(run, action: int) -> float:
     """POP_FACTOR × the largest one-frame root rotation over the action's real sequences (degrees)."""
-    from inrmotion.evaluate.progress import largest_rotation_step
-
     seqs = [s for s in run.dataset.sequences if int(s.action) == action]
     return POP_FACTOR * max(largest_rotation_step(s.rotations[:, 0]) for s in seqs)
 
@@ -59,7 +57,6 @@ def near_identical_share(joints: np.ndarray, threshold: float = NEAR_IDENTICAL_M
 
 def sweep_action(run, gmm, action: int, recognizer, training_betas: np.ndarray, trained_lengths,
                  seeds: int = 8) -> dict:
-    from inrmotion.evaluate.progress import largest_rotation_step
     from inrmotion.generative.sampler import sample_code
 
     lo, hi = gmm.spans[0][0], gmm.spans[-1][1]
@@ -71,7 +68,7 @@ def sweep_action(run, gmm, action: int, recognizer, training_betas: np.ndarray, 
             warnings.simplefilter("ignore")
             draws = [sample_code(gmm, length, s, warn=False) for s in range(seeds)]
         joints, root = _decode(run, np.stack([d.code for d in draws]), length)
-        logits = recognizer.features(_whole(recognizer, joints))[1]
+        logits = recognizer.features(normalised_windows(list(joints), recognizer.num_frames))[1]
         rows.append({"length": length, "trained": length in trained,
                      "distance": float(np.median([nearest_code_distance(d.beta, training_betas) for d in draws])),
                      "accuracy": float(np.mean(np.argmax(logits, axis=1) == action)),
@@ -83,12 +80,6 @@ def sweep_action(run, gmm, action: int, recognizer, training_betas: np.ndarray, 
     out = summarise(rows, reference)
     out["pop_threshold_deg"] = pop
     return out
-
-
-def _whole(recognizer, joints: np.ndarray) -> np.ndarray:
-    from inrmotion.evaluate.progress import normalised_windows
-
-    return normalised_windows(list(joints), recognizer.num_frames)
 
 
 def summarise(rows: list[dict], reference: float) -> dict:
