@@ -31,10 +31,9 @@ from inrmotion.generative.intervals import fit_intervals
 # bites for --covariance full, where it allows 6 components per 3-interval action, the model ≤ 15 MB.
 SHIPPED_COVARIANCE = "diag"
 SHIPPED_ACTION_BYTES = 410_000
-# `inrmotion fit`'s default: one (β, length) GMM per action, length weight 8 (docs/evaluation.md, "Quality
-# bar"): short get-ups stand and short backflips complete, at FID 0.042 / accuracy 0.968 on default-mlp where
-# narrow intervals (d_min 10, 3 sequences) gave 0.18 / 0.89. FitConfig's own default stays Algorithm 1's
-# intervals (the paper's procedure, which the ablations use).
+# `inrmotion fit`'s default: one (β, length) GMM per action, length weight 8, so that short get-ups stand and
+# short backflips complete (the fits compared: docs/history/evaluation.md; the shipped results: reports/).
+# FitConfig's own default stays Algorithm 1's intervals (the paper's procedure, which the ablations use).
 SHIPPED_CONDITIONING = "length"
 
 
