@@ -1,4 +1,4 @@
-// Retargeting's bone map (issue 27, step one): each naming scheme's rig is recognised and every role found;
+// Retargeting's bone map: each naming scheme's rig is recognised and every role found;
 // a rig without a bone gets a notice naming the role and the scheme's bone name.
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
@@ -31,10 +31,11 @@ describe('bone map', () => {
     const smpl = mapBones(names('tests/web/fixtures/skeleton-smpl24.json'));
     expect([smpl.scheme, smpl.missing]).toEqual(['smpl', []]);
     expect([smpl.bones.leftShoulder, smpl.bones.leftUpperArm]).toEqual(['left_collar', 'left_shoulder']);
-    const humanoid = mapBones((modelJson('skeleton.json') as { joint_names: string[] }).joint_names);
+    const skel = modelJson('skeleton.json') as { joint_names: string[]; end_sites: { name: string }[] };
+    const humanoid = mapBones([...skel.joint_names, ...skel.end_sites.map((e) => e.name)]);
     expect([humanoid.scheme, humanoid.missing]).toEqual(['humanoid', []]);
-    // Its head is an end site, not a joint: the head role follows the neck
-    expect(humanoid.bones.head).toBeUndefined();
+    // Its head and toes are end sites, not joints: they count as the head and toes bones
+    expect([humanoid.bones.head, humanoid.bones.leftToes]).toEqual(['head', 'left_toe']);
   });
 
   it('a VRM humanoid (role names as bone names) maps one to one', () => {

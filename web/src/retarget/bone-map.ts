@@ -1,9 +1,9 @@
 /**
- * Retargeting, step one (issue 27, "your own character"): which bone of a rig plays which part of the body.
+ * Retargeting, step one ("your own character"): which bone of a rig plays which part of the body.
  * The roles are VRM's humanoid bone names (the one published vocabulary); each naming scheme the app meets —
  * Mixamo's `mixamorig:*`, CMU/BVH captures, HumanAct12's SMPL-24 and the embedded 15-joint humanoid — maps its
  * names onto them. What a rig lacks is named in one line, so a user knows which bone to add or rename.
- * Not yet wired to a loader: rest-pose alignment, the .glb/.vrm loader and the skinned GLB writer are still to do.
+ * A source skeleton's end sites count as bones here (the embedded humanoid's head and toes are end sites).
  */
 
 export const ROLES = [
@@ -41,7 +41,7 @@ export const SCHEMES: Record<Scheme, Partial<Record<Role, string>>> = (() => {
     sided('LeftToeBase', 'RightToeBase', ['leftToes', 'rightToes'], t);
   }
   const smpl: Partial<Record<Role, string>> = { hips: 'pelvis', spine: 'spine1', chest: 'spine2', upperChest: 'spine3', neck: 'neck', head: 'head' };
-  const humanoid: Partial<Record<Role, string>> = { hips: 'root', spine: 'chest', neck: 'neck' }; // its head is an end site
+  const humanoid: Partial<Record<Role, string>> = { hips: 'root', spine: 'chest', neck: 'neck', head: 'head' }; // head and toes: end sites
   for (const [side, L] of [['left', 'left'], ['right', 'right']] as const) {
     Object.assign(smpl, {
       [`${side}Shoulder`]: `${L}_collar`, [`${side}UpperArm`]: `${L}_shoulder`, [`${side}LowerArm`]: `${L}_elbow`, [`${side}Hand`]: `${L}_wrist`,
@@ -49,7 +49,7 @@ export const SCHEMES: Record<Scheme, Partial<Record<Role, string>>> = (() => {
     });
     Object.assign(humanoid, {
       [`${side}UpperArm`]: `${L}_shoulder`, [`${side}LowerArm`]: `${L}_elbow`, [`${side}Hand`]: `${L}_wrist`,
-      [`${side}UpperLeg`]: `${L}_hip`, [`${side}LowerLeg`]: `${L}_knee`, [`${side}Foot`]: `${L}_ankle`,
+      [`${side}UpperLeg`]: `${L}_hip`, [`${side}LowerLeg`]: `${L}_knee`, [`${side}Foot`]: `${L}_ankle`, [`${side}Toes`]: `${L}_toe`,
     });
   }
   const vrm = Object.fromEntries(ROLES.map((r) => [r, r])) as Record<Role, string>;
