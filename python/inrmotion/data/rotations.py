@@ -155,3 +155,38 @@ def quat_slerp(q0, q1, t):
 def geodesic_angle(R0, R1):
     """Angle (rad) of the rotation between R0 and R1, [...]."""
     return roma.rotmat_geodesic_distance(R0, R1)
+
+
+# A decoded 6D pair whose parallelogram |a1 × a2| falls below this fraction of the joint's median over the
+# sequence is unreliable: the network averaged rotations it could not tell apart and the columns shrank
+# towards zero, where Gram-Schmidt turns a small change into a flip of up to 180° between two frames.
+SIXD_RELIABLE_FRACTION = 0.5
+
+
+def sixd_reliability(x) -> np.ndarray:
+    """[..., 6] -> [...]: |a1 × a2|, the area the two decoded columns span (1 for an exact rotation)."""
+    a = np.asarray(x, np.float64).reshape(*np.shape(x)[:-1], 3, 2)
+    return np.linalg.norm(np.cross(a[..., 0], a[..., 1]), axis=-1)
+
+
+def repair_unreliable_rotations(sixd, rotations, fraction: float = SIXD_RELIABLE_FRACTION) -> np.ndarray:
+    """Decoded 6D [T, J, 6] and their Gram-Schmidt matrices [T, J, 3, 3] -> matrices [T, J, 3, 3] (float64)
+    in which every unreliable frame of a joint (``sixd_reliability`` below ``fraction`` × the joint's median)
+    is the geodesic interpolation between the nearest reliable frames before and after it, or a copy of the
+    nearest one at either end. A joint with no reliable frame is left as it is. The browser does the same
+    (web/src/kinematics/sixd-repair.ts), pinned by tests/vectors/sixd_repair.json."""
+    R = np.array(rotations, dtype=np.float64)
+    conf = sixd_reliability(sixd)
+    for j in range(R.shape[1]):
+        ok = conf[:, j] >= fraction * np.median(conf[:, j])
+        good = np.flatnonzero(ok)
+        if good.size in (0, ok.size):
+            continue
+        for t in np.flatnonzero(~ok):
+            after = np.searchsorted(good, t)
+            if after == 0 or after == good.size:
+                R[t, j] = R[good[min(after, good.size - 1)], j]
+                continue
+            g0, g1 = good[after - 1], good[after]
+            R[t, j] = _np_slerp(R[g0, j], R[g1, j], np.asarray((t - g0) / (g1 - g0)))
+    return R

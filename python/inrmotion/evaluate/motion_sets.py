@@ -149,3 +149,20 @@ def decoded_motion_set(run, codes: np.ndarray, labels: np.ndarray, lengths: np.n
                 points[i], feet[i] = _assemble(skeleton, J[k].astype(np.float64), R[k], root[k])
     return MotionSet(joints, points, None if feet[0] is None else feet, np.asarray(labels), np.asarray(lengths),
                      root_rot)
+
+
+def cleaned_motion_set(ms: MotionSet, skeleton, fps: float) -> MotionSet:
+    """``ms`` after the foot-locking clean-up (generative/foot_lock.py); labels, lengths and root rotations
+    are unchanged (the clean-up moves legs, not the pelvis)."""
+    from inrmotion.generative.foot_lock import lock_feet
+
+    J = skeleton.num_joints
+    site_idx, joint_idx = skeleton.foot_sites()
+    joints, points, feet = [], [], []
+    for p in ms.points:
+        out = lock_feet(p[:, :J], p[:, J:], skeleton, fps)
+        q = np.concatenate([out["joints"], out["end_sites"]], axis=1)
+        joints.append(out["joints"].astype(np.float32))
+        points.append(q)
+        feet.append(q[:, [J + i for i in site_idx]] if site_idx else q[:, joint_idx])
+    return MotionSet(joints, points, None if ms.feet is None else feet, ms.labels, ms.lengths, ms.root_rotations)

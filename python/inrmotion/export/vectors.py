@@ -3,8 +3,8 @@
     python -m inrmotion.export.vectors --model public/models/default --out tests/vectors
 
 prng.json (docs/sampling.md §1–3), gmm_formats.json (§4 on small files of each GMM form) and
-sampling_edges.json (§4's edges: ties, boundaries, zero weights) need no model; sampling.json, fk.json and
-decoder.json are computed from
+sampling_edges.json (§4's edges: ties, boundaries, zero weights) need no model; sampling.json, fk.json,
+decoder.json, sixd_repair.json and foot_lock.json are computed from
 the exported folder only (its GMM JSON, skeleton.json and decoder.onnx), exactly as the browser would see it.
 """
 
@@ -195,10 +195,12 @@ def main(argv: list[str] | None = None) -> int:
     write_json(args.out / "sampling_edges.json", edge_vectors())
     written = ["prng.json", "gmm_formats.json", "sampling_edges.json"]
     if args.model is not None:
+        from inrmotion.export.cleanup_vectors import write_cleanup_vectors
         from inrmotion.export.model_vectors import write_model_vectors
         from inrmotion.errors import UserError
         try:
             written += write_model_vectors(args.model, args.out)
+            written += write_cleanup_vectors(args.model, args.out)
         except UserError as err:
             print(f"vectors: error: {err}", file=sys.stderr)
             return 2

@@ -6,9 +6,10 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import torch
 
-from inrmotion.data.rotations import sixd_to_matrix
+from inrmotion.data.rotations import repair_unreliable_rotations, sixd_to_matrix
 from inrmotion.errors import UserError
 from inrmotion.model import compose as _compose
 from inrmotion.train.artifact import load_trained_state, state_file
@@ -47,16 +48,25 @@ class TrainedRun:
                         self.composition)
 
     @torch.no_grad()
-    def decode(self, code: torch.Tensor, length: int) -> dict:
-        """Motion codes [B, C] -> frames t = 0..length-1: motion [B, T, 3+6J], root [B, T, 3],
-        rotations [B, T, J, 3, 3] (local), joints [B, T, J, 3] (global, metres)."""
+    def decode(self, code: torch.Tensor, length: int, repair: bool = True) -> dict:
+        """Motion codes [B, C] -> frames t = 0..length-1: motion [B, T, 3+6J] (as decoded), root [B, T, 3],
+        rotations [B, T, J, 3, 3] (local), joints [B, T, J, 3] (global, metres).
+
+        ``repair``: unreliable 6D frames (columns shrunk towards zero) take the rotation interpolated between
+        their reliable neighbours (``repair_unreliable_rotations``), as the browser does; False gives the
+        plain Gram-Schmidt rotations."""
         code = torch.as_tensor(code, dtype=torch.float32)
         if code.dim() == 1:
             code = code[None]
         t = torch.arange(int(length), dtype=torch.float32)
         motion = self.decoder(code, t)
         J = self.dataset.skeleton.num_joints
-        rotations = sixd_to_matrix(motion[..., 3:].reshape(*motion.shape[:2], J, 6))
+        sixd = motion[..., 3:].reshape(*motion.shape[:2], J, 6)
+        rotations = sixd_to_matrix(sixd)
+        if repair:
+            rotations = torch.as_tensor(np.stack([repair_unreliable_rotations(x, r) for x, r in
+                                                  zip(sixd.double().numpy(), rotations.double().numpy())]),
+                                        dtype=rotations.dtype)
         root = motion[..., :3]
         return {"motion": motion, "root": root, "rotations": rotations,
                 "joints": self.dataset.skeleton.fk(rotations, root)}

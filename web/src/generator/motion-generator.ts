@@ -7,6 +7,7 @@ import { DecoderSession } from '../decoder/session';
 import type { OrtModule } from '../decoder/session';
 import { approximateEndSites } from '../kinematics/end-sites';
 import { forwardKinematics } from '../kinematics/fk';
+import { repairUnreliableSixd } from '../kinematics/sixd-repair';
 import type { ModelFolder } from '../manifest/model-folder';
 import { MAX_COORD_M } from '../manifest/schema';
 import { sampleActorCode } from '../sampler/actor-prior';
@@ -121,8 +122,11 @@ export class MotionGenerator {
     const used = { ...request, length: sample.length };
     const impossible = (what: string) => new ImpossibleMotionError(used, this.model.decoder(request.decoder).label, what);
     if (!allWithin(sample.code, Infinity) || !allWithin(sample.weights, 1)) throw impossible('the sampled code');
-    const { motion, inferenceMs } = await session.decode(sample.code, sample.length);
-    if (!allWithin(motion, Infinity)) throw impossible('the decoded motion');
+    const decoded = await session.decode(sample.code, sample.length);
+    if (!allWithin(decoded.motion, Infinity)) throw impossible('the decoded motion');
+    const { inferenceMs } = decoded;
+    // Unreliable 6D frames (columns shrunk towards zero) would flip the body between two frames.
+    const motion = repairUnreliableSixd(decoded.motion, sample.length, this.model.skeleton.numJoints);
     const poses = forwardKinematics(this.model.skeleton, motion, sample.length);
     if (!allWithin(poses.joints, MAX_COORD_M) || !allWithin(poses.endSites, MAX_COORD_M)) throw impossible('the posed skeleton');
     return {
