@@ -1,4 +1,4 @@
-"""`inrmotion fit` and `inrmotion generate`."""
+"""`inrmotion fit`, `inrmotion generate` and `inrmotion complete`."""
 
 from __future__ import annotations
 
@@ -43,6 +43,41 @@ def cmd_generate(args) -> int:
                   else f"length-conditional GMM, component {m['component']}")
         print(f"inrmotion generate: {m['action']}, {m['length']} frames, seed {m['seed']} -> {picked}; "
               f"joints {tuple(result['joints'].shape)} -> {path}")
+    return 0
+
+
+def cmd_complete(args) -> int:
+    from inrmotion.errors import UserError
+    from inrmotion.generative.complete import complete, observed_from_bvh, observed_from_dataset
+    from inrmotion.generative.motion_files import check_out, save_motion
+    from inrmotion.outputs import check_file_out
+
+    if (args.bvh is None) == (args.sequence is None):
+        raise UserError("give the observed motion as --bvh CLIP.bvh or --sequence INDEX (one of them)")
+    if args.length < 1:
+        raise UserError(f"--length {args.length}: use a positive number of frames")
+    check_file_out(check_out(Path(args.out)), force=args.force)  # before the run loads
+    if args.bvh is not None and not Path(args.bvh).is_file():
+        raise UserError(f"--bvh {args.bvh}: file not found")
+    from inrmotion.train.run import load_run
+
+    run = load_run(Path(args.run))
+    if args.bvh is not None:
+        obs = observed_from_bvh(Path(args.bvh), run.dataset.skeleton, run.dataset.fps, args.frames)
+    else:
+        ds = run.dataset
+        if args.dataset_seed is not None and args.dataset_seed != run.config.dataset_seed:
+            from inrmotion.evaluate.completion import held_out_sequences
+
+            ds, _ = held_out_sequences(run, args.dataset_seed, 0)
+        obs = observed_from_dataset(ds, args.sequence, args.frames)
+    result = complete(run, obs, args.length, action=args.action, steps=args.steps, seed=args.seed)
+    save_motion(Path(args.out), result, run.dataset.skeleton)
+    m = result["metadata"]
+    ranked = ", ".join(f"{a} {v:.4g}" for a, v in m["ranking"][:3])
+    print(f"inrmotion complete: frames {m['observed'][0]}:{m['observed'][1]} of {m['source']} -> {m['action']} "
+          f"(loss {m['loss']:.4g}{'; best: ' + ranked if args.action is None else ''}), {m['length']} frames "
+          f"-> {args.out}")
     return 0
 
 
@@ -98,3 +133,21 @@ def register(sub) -> None:
                    help="motions to write, seeds --seed, --seed+1, …; several get an index suffix: "
                         "motion_000.bvh, motion_001.bvh, … (default 1)")
     q.set_defaults(func=cmd_generate)
+
+    c = sub.add_parser("complete", help="fit a sequence code to observed frames of a clip (decoder frozen) and "
+                                        "decode the whole motion at any length")
+    c.add_argument("--run", required=True, help="run folder, e.g. reports/shipped-runs/default-mlp")
+    c.add_argument("--bvh", help="the observed clip, a BVH on the run's skeleton (any unit and frame rate)")
+    c.add_argument("--sequence", type=int, help="instead of --bvh: this sequence of the run's dataset (testing)")
+    c.add_argument("--dataset-seed", type=int,
+                   help="with --sequence: the run's dataset rebuilt with this seed (other windows, speeds and "
+                        "style noise: sequences the run never saw); default the run's own (a training sequence)")
+    c.add_argument("--frames", default="0:30",
+                   help="observed frames START:END, end exclusive, at the run's fps (default 0:30)")
+    c.add_argument("--length", type=int, required=True, help="frames of the completed motion, from frame 0")
+    c.add_argument("--action", help="the clip's action; default: fit every action's code and keep the best")
+    c.add_argument("--steps", type=int, default=300, help="optimisation steps (default 300)")
+    c.add_argument("--seed", type=int, default=0, help="seed of the code noise during the fit (default 0)")
+    c.add_argument("--out", required=True, help="output file: .bvh, .glb or .npz (as generate --out)")
+    c.add_argument("--force", action="store_true", help="replace --out if it exists")
+    c.set_defaults(func=cmd_complete)

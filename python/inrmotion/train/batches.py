@@ -54,6 +54,10 @@ class PackedMotions:
     def frame_mask(self) -> torch.Tensor:
         return torch.arange(self.motion.shape[1]) < self.lengths[:, None]
 
+    def root_scale(self) -> torch.Tensor:
+        """The root loss's units in the standardised space: the real frames' root std per axis, >= 5 cm."""
+        return self.motion[self.frame_mask()][:, :3].std(0).clamp_min(0.05)
+
     def statistics(self, min_scale: float = 1e-2, min_root_scale: float = 0.05) -> dict:
         """The decoder's output scaling (OutputScaling.set_statistics keywords).
 

@@ -48,8 +48,7 @@ class Trainer:
         self.model = RunModel(cfg, self._code_rows(), len(dataset.action_names), self.skeleton.num_joints)
         if self.model.decoder.output is not None:  # model.output_standardisation
             self.model.decoder.output.set_statistics(**self.packed.statistics())
-        real = self.packed.motion[self.packed.frame_mask()]
-        self.root_scale = real[:, :3].std(0).clamp_min(0.05)  # the root loss's units (standardised space)
+        self.root_scale = self.packed.root_scale()  # the root loss's units (standardised space)
         self.epoch, self.train_seconds = 0, 0.0
         self.out = Path(out_dir) if out_dir is not None else None
         if self.out is not None:
