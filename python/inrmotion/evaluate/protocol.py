@@ -26,10 +26,11 @@ import numpy as np
 from inrmotion.errors import UserError
 from inrmotion.evaluate import length_bins as LB
 from inrmotion.evaluate import metrics as M
+from inrmotion.evaluate import detail as DT
 from inrmotion.evaluate import motion_metrics as MM
 from inrmotion.evaluate import novelty as NV
 from inrmotion.evaluate import progress as PG
-from inrmotion.evaluate.motion_sets import (MotionSet, generated_motion_set, real_motion_set,
+from inrmotion.evaluate.motion_sets import (MotionSet, cleaned_motion_set, generated_motion_set, real_motion_set,
                                             reconstructed_motion_set, replay_motion_set)
 from inrmotion.evaluate.recognizer import Recognizer, windows
 
@@ -202,6 +203,21 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
         out.fids.append(fids)
         out.novelty.append(ref.row(ms.joints, ms.labels, floor_ratio=floor))
 
+    close_up = {"generated": [], "generated_clean": [], "extremes": {}}
+
+    def close_up_replication(gen: MotionSet, r: int, fb) -> None:
+        """The raw and feet-locked generated set's close-up measures; the locked set's FID and accuracy on
+        the raw set's windows (same random streams), so only the clean-up differs."""
+        clean = cleaned_motion_set(gen, ds.skeleton, ds.fps)
+        raw_row = sampled["generated"].rows[-1]
+        fc, lc = recognizer.features(windows(clean.joints, np.random.default_rng([cfg.seed, r, 3]), frames))
+        clean_row, _ = _feature_row(fc, lc, labels, fb, np.random.default_rng([cfg.seed, r, 5]), cfg)
+        for key, ms, fr in (("generated", gen, raw_row), ("generated_clean", clean, clean_row)):
+            close_up[key].append({**DT.close_up_row(ms, ds.skeleton, ds.fps), "fid": fr["fid"],
+                                  "accuracy": fr["accuracy"]})
+            if r == 0:
+                close_up["extremes"][key] = DT.extremes_per_action(ms, ds.fps, ds.action_names)
+
     for r in range(cfg.replications):
         t_rep = time.perf_counter()
         win_a = windows(real.joints, np.random.default_rng([cfg.seed, r, 1]), frames)
@@ -225,6 +241,7 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
         gen = generated_motion_set(run, gmms, labels, lengths, seeds, cfg.decode_batch)
         clamped += int((gen.lengths != lengths).sum())
         score("generated", gen, r, window_stream=3, row_stream=5)
+        close_up_replication(gen, r, fb)
         rep = replay_motion_set(run, np.random.default_rng([cfg.seed, r, 8]), cfg.decode_batch)
         score("replay", rep, r, window_stream=9, row_stream=10)
         g = sampled["generated"].rows[-1]
@@ -257,6 +274,18 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
         from inrmotion.evaluate.slider_sweep import slider_sweep
 
         sweep = slider_sweep(run, gmms, recognizer, seeds=cfg.slider_seeds, log=log)
+    real_clean, recon_clean = (cleaned_motion_set(m, ds.skeleton, ds.fps) for m in (real, recon))
+    real_feature = {k: real_rows and float(np.mean([x[k] for x in real_rows])) for k in ("fid", "accuracy")}
+    detail = {"rows": {"real": {**DT.close_up_row(real, ds.skeleton, ds.fps), **real_feature},
+                       "real_clean": DT.close_up_row(real_clean, ds.skeleton, ds.fps, reference=real),
+                       "reconstructed": DT.close_up_row(recon, ds.skeleton, ds.fps, reference=real),
+                       "reconstructed_clean": DT.close_up_row(recon_clean, ds.skeleton, ds.fps, reference=real),
+                       "generated": _summarise(close_up["generated"]),
+                       "generated_clean": _summarise(close_up["generated_clean"])},
+              "extremes_per_action": {"real": DT.extremes_per_action(real, ds.fps, ds.action_names),
+                                      **close_up["extremes"]},
+              "rotation_travelled": DT.rotation_travelled_table(run, gmms),
+              "flight": DT.flight_sweep(run, gmms)}
     sampled_collapse = None
     if gmms is not None:
         from inrmotion.evaluate.sampled_collapse import run_sampled_collapse
@@ -299,6 +328,7 @@ def evaluate(run, gmms: dict | None, recognizer: Recognizer, cfg: EvalConfig | N
                               "features": f"recognizer features of the whole motion resampled to {frames} frames"},
         "novelty": novelty,
         "slider_sweep": sweep,
+        "close_up": detail,
         "sampled_collapse": sampled_collapse,
         "gmm_components": NV.gmm_domination(fit_log),
         "warnings": warnings_out,

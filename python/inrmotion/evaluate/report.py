@@ -367,6 +367,10 @@ def markdown(result: dict, title: str | None = None) -> str:
         from inrmotion.evaluate.slider_sweep import render_markdown
 
         out += ["", render_markdown(result["slider_sweep"], "every length the app offers").rstrip()]
+    if result.get("close_up"):
+        from inrmotion.evaluate.detail import render_markdown as close_up_markdown
+
+        out += ["", close_up_markdown(result["close_up"]).rstrip()]
     out += domination_markdown(result)
     out += sampled_collapse_markdown(result)
     out += ["", "## Quality bar (shipped defaults)", ""]

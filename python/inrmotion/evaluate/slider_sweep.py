@@ -34,11 +34,15 @@ WORST = 3  # lengths listed per action and measure
 POP_FACTOR = 2.0  # a one-frame root turn over twice the real maximum is a pop
 
 
-def _decode(run, codes: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray]:
-    """(joints [S, T, J, 3], root rotations [S, T, 3, 3])."""
+def _decode(run, codes: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(joints [S, T, J, 3], root rotations [S, T, 3, 3], the root rotations before the repair of unreliable
+    6D frames (data/rotations.py) [S, T, 3, 3])."""
+    from inrmotion.data.rotations import sixd_to_matrix
+
     with torch.no_grad():
         out = run.decode(torch.as_tensor(codes, dtype=torch.float32), int(length))
-    return out["joints"].numpy(), out["rotations"].numpy()[:, :, 0]
+    unrepaired = sixd_to_matrix(out["motion"][..., 3:9].double()).numpy()
+    return out["joints"].numpy(), out["rotations"].numpy()[:, :, 0], unrepaired
 
 
 def real_pop_threshold(run, action: int) -> float:
@@ -67,13 +71,14 @@ def sweep_action(run, gmm, action: int, recognizer, training_betas: np.ndarray, 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             draws = [sample_code(gmm, length, s, warn=False) for s in range(seeds)]
-        joints, root = _decode(run, np.stack([d.code for d in draws]), length)
+        joints, root, unrepaired = _decode(run, np.stack([d.code for d in draws]), length)
         logits = recognizer.features(normalised_windows(list(joints), recognizer.num_frames))[1]
         rows.append({"length": length, "trained": length in trained,
                      "distance": float(np.median([nearest_code_distance(d.beta, training_betas) for d in draws])),
                      "accuracy": float(np.mean(np.argmax(logits, axis=1) == action)),
                      "near_identical": near_identical_share(joints),
-                     "pops": float(np.mean([largest_rotation_step(r) > pop for r in root]))})
+                     "pops": float(np.mean([largest_rotation_step(r) > pop for r in root])),
+                     "pops_unrepaired": float(np.mean([largest_rotation_step(r) > pop for r in unrepaired]))})
     reference = float(np.median([r["distance"] for r in rows if r["trained"]]))
     for r in rows:
         r["plausibility"] = r.pop("distance") / reference
@@ -96,6 +101,7 @@ def summarise(rows: list[dict], reference: float) -> dict:
             "near_identical_mean": float(np.mean([r["near_identical"] for r in rows])),
             "near_identical_worst": worst("near_identical", True),
             "pops_mean": float(np.mean([r["pops"] for r in rows])),
+            "pops_unrepaired_mean": float(np.mean([r["pops_unrepaired"] for r in rows])),
             "pops_worst": worst("pops", True),
             "rows": rows}
 
@@ -123,8 +129,9 @@ def render_markdown(sweep: dict, title: str) -> str:
              f"nearest training code over its median at trained lengths (bar ≤ {sweep['plausibility_bar']}); "
              f"accuracy = share of draws the recognizer assigns to the action (whole motion); near-identical = "
              f"share of seed pairs closer than {sweep['near_identical_m'] * 100:.0f} cm; pops = share of draws "
-             "whose root turns more in one frame than twice the action's fastest real one-frame turn. Worst "
-             "lengths as [length, value].", "",
+             "whose root turns more in one frame than twice the action's fastest real one-frame turn (as drawn, "
+             "after the repair of unreliable 6D frames; in brackets without it). Worst lengths as [length, value].",
+             "",
              "| action | lengths (untrained) | plausibility worst | lengths over bar | accuracy mean (untrained) | "
              "accuracy worst | near-identical mean | near-identical worst | pops mean | pops worst |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -135,8 +142,13 @@ def render_markdown(sweep: dict, title: str) -> str:
         lines.append(f"| {name} | {s['lengths']} ({s['untrained_lengths']}) | {_pairs(s['plausibility_worst'])} | "
                      f"{over_text} | {s['accuracy_mean']:.2f} ({acc_u}) | {_pairs(s['accuracy_worst'])} | "
                      f"{s['near_identical_mean']:.2f} | {_pairs(s['near_identical_worst'])} | "
-                     + (f"{s['pops_mean']:.2f} | {_pairs(s['pops_worst'])} |" if "pops_mean" in s else "– | – |"))
+                     + (f"{s['pops_mean']:.2f}{_unrepaired(s)} | {_pairs(s['pops_worst'])} |" if "pops_mean" in s
+                        else "– | – |"))
     return "\n".join(lines) + "\n"
+
+
+def _unrepaired(s: dict) -> str:
+    return f" ({s['pops_unrepaired_mean']:.2f})" if "pops_unrepaired_mean" in s else ""
 
 
 def _pairs(p) -> str:
