@@ -1,6 +1,6 @@
 // The browser's decode-time clean-ups against Python's (tests/vectors/sixd_repair.json, foot_lock.json).
 import { describe, expect, it } from 'vitest';
-import { lockFeet, legsOf } from '../../web/src/kinematics/foot-lock';
+import { footSkating, lockFeet, legsOf } from '../../web/src/kinematics/foot-lock';
 import { buildSkeleton } from '../../web/src/kinematics/skeleton';
 import { sixdToMatrix } from '../../web/src/kinematics/sixd';
 import { repairUnreliableSixd } from '../../web/src/kinematics/sixd-repair';
@@ -14,6 +14,7 @@ interface RepairCase { action: string; length: number; seed: number; motion: num
 interface LockCase {
   action: string; length: number; joints: number[][][]; end_sites: number[][][];
   locked_joints: number[][][]; locked_end_sites: number[][][]; planted: number[][];
+  skating_m_s: number; locked_skating_m_s: number;
 }
 
 const maxAbs = (a: ArrayLike<number>, b: ArrayLike<number>) => {
@@ -67,6 +68,9 @@ describe('foot locking reproduces tests/vectors/foot_lock.json', () => {
       expect(maxAbs(out.joints, c.locked_joints.flat(2))).toBeLessThan(1e-5);
       expect(maxAbs(out.endSites, c.locked_end_sites.flat(2))).toBeLessThan(1e-5);
       const E = skeleton.endSites.length;
+      const raw = [Float32Array.from(c.joints.flat(2)), Float32Array.from(c.end_sites.flat(2))] as const;
+      expect(footSkating(skeleton, raw[0], raw[1], T, data.fps)).toBeCloseTo(c.skating_m_s, 4);
+      expect(footSkating(skeleton, out.joints, out.endSites, T, data.fps)).toBeCloseTo(c.locked_skating_m_s, 4);
       for (let t = 0; t < T; t++) for (const e of [1, 2, 3, 4]) expect(out.endSites[(t * E + e) * 3 + 1]!).toBeGreaterThan(-1e-5);
     });
   }

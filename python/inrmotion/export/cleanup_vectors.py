@@ -53,6 +53,7 @@ def sixd_repair_vectors(model: Path, manifest: dict) -> dict:
 
 
 def foot_lock_vectors(model: Path, manifest: dict) -> dict:
+    from inrmotion.evaluate.motion_metrics import foot_skating
     from inrmotion.export.model_vectors import fk_from_motion
     from inrmotion.generative.foot_lock import FootLockConfig, lock_feet
 
@@ -62,16 +63,20 @@ def foot_lock_vectors(model: Path, manifest: dict) -> dict:
         fk = fk_from_motion(skeleton, _decode(model, dec, action, length, seed))
         joints, sites = fk["joints"].astype(np.float32), fk["end_sites"].astype(np.float32)
         out = lock_feet(joints, sites, skeleton, fps)
+        site_idx = skeleton.foot_sites()[0]
+        skating = [foot_skating([e[:, site_idx]], fps)["foot_skating_m_s"] for e in (sites, out["end_sites"])]
         cases.append({"decoder": dec["id"], "action": action, "length": length, "seed": seed,
                       "joints": _floats(joints), "end_sites": _floats(sites),
                       "locked_joints": _floats(out["joints"]), "locked_end_sites": _floats(out["end_sites"]),
-                      "planted": out["planted"].astype(int).tolist()})
+                      "planted": out["planted"].astype(int).tolist(),
+                      "skating_m_s": skating[0], "locked_skating_m_s": skating[1]})
     cfg = FootLockConfig()
     return {"format_version": 1, "model": manifest["name"], "fps": fps,
             "config": {"contact_height": cfg.contact_height, "contact_speed": cfg.contact_speed,
                        "min_contact_frames": cfg.min_contact_frames, "blend_frames": cfg.blend_frames},
             "description": "generative/foot_lock.py lock_feet on FK of decoded motions (float32 joints [T, J, 3] "
-                           "and end sites [T, E, 3]) → planted [T, legs] exactly, locked positions to ~1e-5 m.",
+                           "and end sites [T, E, 3]) → planted [T, legs] exactly, locked positions to ~1e-5 m; foot skating (evaluate/motion_metrics.py) of the "
+                           "raw and locked end sites.",
             "cases": cases}
 
 

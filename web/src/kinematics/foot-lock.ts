@@ -181,3 +181,23 @@ export function lockFeet(skel: Skeleton, joints: Float32Array, endSites: Float32
   }
   return { joints: outJoints, endSites: outSites, planted, legs };
 }
+
+/**
+ * Foot skating as the evaluation measures it (python/inrmotion/evaluate/motion_metrics.py, foot_skating):
+ * the mean horizontal speed (m/s) of each foot point over the steps t−1 → t where it is within
+ * CONTACT_HEIGHT_M of the floor at both frames; null when no foot point ever touches.
+ */
+export function footSkating(skel: Skeleton, joints: Float32Array, endSites: Float32Array, frames: number, fps: number): number | null {
+  const J = skel.numJoints, E = skel.endSites.length;
+  const feet = legsOf(skel).flatMap((l) => l.feet);
+  const at = (t: number, p: number, k: number) => (p < J ? joints[(t * J + p) * 3 + k]! : endSites[(t * E + p - J) * 3 + k]!);
+  let sum = 0, steps = 0;
+  for (let t = 1; t < frames; t++) {
+    for (const p of feet) {
+      if (at(t, p, 1) > CONTACT_HEIGHT_M || at(t - 1, p, 1) > CONTACT_HEIGHT_M) continue;
+      sum += Math.hypot(at(t, p, 0) - at(t - 1, p, 0), at(t, p, 2) - at(t - 1, p, 2)) * fps;
+      steps++;
+    }
+  }
+  return steps ? sum / steps : null;
+}
