@@ -86,8 +86,8 @@ def test_locked_feet_stand_still_lengths_hold_and_nothing_dips_below_the_floor(d
     i = next(k for k, s in enumerate(data.sequences) if s.action == walk and s.root.shape[0] >= 60)
     P, E = _points(data, i)
     T = P.shape[0]
-    # a mutant of the real walk: every point slides 1 cm/frame sideways plus jitter, and sinks 3 cm
-    slide = np.stack([np.arange(T) * 0.01, np.full(T, -0.03), np.zeros(T)], 1)[:, None]
+    # a mutant of the real walk: every point slides 1 cm/frame sideways plus jitter
+    slide = np.stack([np.arange(T) * 0.01, np.zeros(T), np.zeros(T)], 1)[:, None]
     jitter = rng.normal(scale=0.002, size=(T, 1, 3))
     P2, E2 = P + slide + jitter, E + slide + jitter
     out = lock_feet(P2, E2, sk, data.fps, cfg)
@@ -110,8 +110,20 @@ def test_locked_feet_stand_still_lengths_hold_and_nothing_dips_below_the_floor(d
             after = np.linalg.norm(out["joints"][:, a] - out["joints"][:, b], axis=1)
             np.testing.assert_allclose(after, before, atol=1e-9)
         assert pts[:, list(leg.feet), 1].min() >= -1e-9
+    lift = np.maximum(0.0, -np.concatenate([P2, E2], 1)[..., 1].min(axis=1))
     unmoved = [j for j in range(J) if all(j not in (leg.knee, *leg.moved) for leg in legs(sk))]
-    np.testing.assert_array_equal(out["joints"][:, unmoved], P2[:, unmoved])
+    np.testing.assert_allclose(out["joints"][:, unmoved], P2[:, unmoved] + np.c_[0 * lift, lift, 0 * lift][:, None],
+                               atol=1e-12)
+
+
+def test_a_body_through_the_floor_is_lifted_out_by_its_depth(data):
+    roll = data.action_names.index("roll")
+    i = next(k for k, s in enumerate(data.sequences) if s.action == roll)
+    P, E = _points(data, i)
+    out = lock_feet(P - [0, 0.3, 0], E - [0, 0.3, 0], data.skeleton, data.fps)
+    lowest = np.concatenate([out["joints"], out["end_sites"]], 1)[..., 1].min(axis=1)
+    assert lowest.min() >= -1e-9
+    assert np.median(lowest) < 0.05  # lifted to the floor, not above it
 
 
 def test_a_foot_that_never_touches_the_floor_is_left_alone(data):

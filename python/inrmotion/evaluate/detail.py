@@ -166,9 +166,9 @@ def close_up_row(ms, skeleton, fps: float, reference=None) -> dict:
     return row
 
 
-CLOSE_UP_ROWS = [("real", "Real"), ("real_clean", "Real, feet locked"), ("reconstructed", "Reconstructed"),
-                 ("reconstructed_clean", "Reconstructed, feet locked"), ("generated", "Generated"),
-                 ("generated_clean", "Generated, feet locked")]
+CLOSE_UP_ROWS = [("real", "Real"), ("real_clean", "Real, cleaned"), ("reconstructed", "Reconstructed"),
+                 ("reconstructed_clean", "Reconstructed, cleaned"), ("generated", "Generated"),
+                 ("generated_clean", "Generated, cleaned")]
 TRAVEL_ACTIONS = ("run", "dance", "spin", "cartwheel", "backflip", "roll")  # where the pelvis turns a lot
 ROOT_STEP_FACTOR = 1.5
 DEEPEST_BAR_M = 0.02
@@ -192,9 +192,9 @@ def render_markdown(detail: dict) -> str:
             return "–"
         return f"{v / real[key]:.2f}×" if digits == "r" else f"{v:.{digits}f}"
     lines = ["## Up close: feet, rhythm, pops, flight", "",
-             "python/inrmotion/evaluate/detail.py; docs/evaluation.md. *Feet locked* = the foot-locking clean-up "
-             "(generative/foot_lock.py: contacts ≤ 5 cm and ≤ 2 m/s, ankle pinned, two-bone leg IK), which the app "
-             "applies by default. Generated rows: mean over the replications; the largest root step and the "
+             "python/inrmotion/evaluate/detail.py; docs/evaluation.md. *Cleaned* = the clean-up the app applies by "
+             "default (generative/foot_lock.py): each frame lifted out of the floor, then feet locked while planted "
+             "(≤ 5 cm and ≤ 2 m/s; ankle pinned, two-bone leg IK). Generated rows: mean over the replications; the largest root step and the "
              "deepest point are the worst motion of the set.", "",
              "| | " + " | ".join(h for _, h, _ in cols) + " |", "|---" * (len(cols) + 1) + "|"]
     for key, label in CLOSE_UP_ROWS:
@@ -203,7 +203,7 @@ def render_markdown(detail: dict) -> str:
             lines.append(f"| {label} | " + " | ".join(fmt(k, r.get(k), d) for k, _, d in cols) + " |")
     ext = detail["extremes_per_action"]
     lines += ["", "Per action, the worst motion (generated: replication 0): largest one-frame root rotation, fastest "
-              "joint, deepest point below the floor; real → generated (→ feet locked).", "",
+              "joint, deepest point below the floor; real → generated (→ cleaned).", "",
               "| action | root step (°) | joint speed (m/s) | deepest (cm) |", "|---|---|---|---|"]
     for name, r in ext["real"].items():
         g, c = ext["generated"][name], ext["generated_clean"][name]
@@ -233,7 +233,7 @@ def close_up_bar(detail: dict) -> list[tuple[str, str, bool]]:
     rows = {k: {m: _mean(v) for m, v in r.items()} for k, r in detail["rows"].items()}
     real, gen, clean = rows["real"], rows["generated"], rows["generated_clean"]
     out = []
-    for key, r in (("raw", gen), ("feet locked", clean)):
+    for key, r in (("raw", gen), ("cleaned", clean)):
         s = r["foot_skating_m_s"] / real["foot_skating_m_s"]
         out.append((f"foot skating ≤ 1.2× real ({key})", f"{s:.2f}×", s <= 1.2))
     j = gen["jerk_m_s3"] / real["jerk_m_s3"]
@@ -243,7 +243,7 @@ def close_up_bar(detail: dict) -> list[tuple[str, str, bool]]:
     out.append((f"no one-frame root rotation above {ROOT_STEP_FACTOR}× the action's largest real one",
                 f"{len(pops)} actions over: {', '.join(pops) or 'none'}", not pops))
     deep = max(v["deepest_m"] for v in ext["generated_clean"].values())
-    out.append((f"no point more than {100 * DEEPEST_BAR_M:.0f} cm below the floor (feet locked)",
+    out.append((f"no point more than {100 * DEEPEST_BAR_M:.0f} cm below the floor (cleaned)",
                 f"deepest {100 * deep:.1f} cm", deep <= DEEPEST_BAR_M))
     ratios = [r["ratio"] for n, rs in detail["rotation_travelled"].items() if any(a in n for a in TRAVEL_ACTIONS)
               for r in rs if r["ratio"] is not None]

@@ -5,6 +5,10 @@ joints of a skeleton without sites) is at most ``contact_height`` above the floo
 its foot points' centre (central difference) is at most ``contact_speed``; runs of planted frames shorter than
 ``min_contact_frames`` are dropped. The thresholds are measured on the embedded data (docs/evaluation.md).
 
+**Ground.** First, every frame whose lowest point (any joint or end site) is below the floor is lifted as a
+whole by that depth, so no body part goes through it (a roll's back, a crawl's knees); the decoder's dips are
+what this removes, the real data's own (fitted mocap, up to 8 cm in rolls) are removed alike.
+
 **Locking.** During each contact span the ankle's horizontal position is held at its mean over the span; the
 correction fades out linearly over ``blend_frames`` frames on either side. Then every frame's ankle is lifted
 as far as needed to keep the foot's lowest point on or above the floor. The knee follows by two-bone IK: the
@@ -159,9 +163,11 @@ def _two_bone(hip, knee, ankle, target, reach: float):
 
 def lock_feet(joints: np.ndarray, end_sites: np.ndarray, skeleton, fps: float,
               cfg: FootLockConfig = FootLockConfig()) -> dict:
-    """joints [T, J, 3], end sites [T, E, 3] -> {"joints", "end_sites" (cleaned, float64), "planted" [T, legs]}."""
+    """joints [T, J, 3], end sites [T, E, 3] -> {"joints", "end_sites" (grounded and feet locked, float64),
+    "planted" [T, legs]}."""
     J = joints.shape[1]
     points = np.concatenate([np.asarray(joints, np.float64), np.asarray(end_sites, np.float64)], axis=1)
+    points[..., 1] += np.maximum(0.0, -points[..., 1].min(axis=1))[:, None]
     leg_list = legs(skeleton)
     planted = foot_contacts(points, leg_list, fps, cfg)
     out = points.copy()

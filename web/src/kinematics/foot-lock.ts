@@ -6,7 +6,8 @@
  * centre moves slower than CONTACT_SPEED_M_S (runs shorter than MIN_CONTACT_FRAMES dropped). A contact span
  * holds the ankle at its mean horizontal position and the foot in its pose at the span's middle frame, fading
  * out over BLEND_FRAMES frames; every ankle is lifted to keep the foot above the floor; the knee follows by
- * two-bone IK in the plane it bent in. Only positions change.
+ * two-bone IK in the plane it bent in. Before all that, a frame whose lowest point is below the floor is lifted
+ * as a whole by that depth. Only positions change.
  */
 import type { Skeleton } from './skeleton';
 
@@ -119,6 +120,9 @@ export function lockFeet(skel: Skeleton, joints: Float32Array, endSites: Float32
   for (let t = 0; t < T; t++) {
     pts.set(joints.subarray(t * J * 3, (t + 1) * J * 3), t * P * 3);
     pts.set(endSites.subarray(t * E * 3, (t + 1) * E * 3), (t * P + J) * 3);
+    let low = Infinity;
+    for (let p = 0; p < P; p++) low = Math.min(low, pts[(t * P + p) * 3 + 1]!);
+    if (low < 0) for (let p = 0; p < P; p++) pts[(t * P + p) * 3 + 1] = pts[(t * P + p) * 3 + 1]! - low;
   }
   const out = pts.slice();
   const legs = legsOf(skel);
