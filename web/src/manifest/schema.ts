@@ -2,6 +2,10 @@
 import { z } from 'zod';
 import { DTYPES, FLOAT32_MAX } from './binary';
 
+// The site's Content-Security-Policy allows no eval (vite.config.ts): zod's compiled parsers would probe for
+// it with `Function('')` and be refused; its interpreted parsers check the same schemas without it.
+z.config({ jitless: true });
+
 const int = z.number().int();
 const posInt = int.min(1);
 /**
