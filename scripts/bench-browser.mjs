@@ -6,6 +6,8 @@
 //        [--baseline-dist DIR --baseline-rev REV]   (after `vite build`; scripts/bench.sh --baseline REV builds REV)
 //        [--only figures]   just the 6-panel compare per figure (body / sticks / both, and REV's build when given):
 //                           docs/performance-figures.json and the "## Browser: the body" section
+//        [--only drag]      just the length-slider drag (scripts/bench-drag.mjs; REV's build too when given):
+//                           docs/performance-drag.json and the "## Browser: dragging the length slider" section
 import { spawn } from 'node:child_process';
 import { createReadStream, existsSync, mkdirSync, readFileSync, readdirSync, renameSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
@@ -14,6 +16,7 @@ import { extname, join, normalize, resolve } from 'node:path';
 import { createInterface } from 'node:readline';
 import { chromium } from '@playwright/test';
 import { preview } from 'vite';
+import { DRAG_QUERIES, dragBench, dragSection } from './bench-drag.mjs';
 
 const args = process.argv.slice(2);
 const opt = (name, dflt) => (args.includes(`--${name}`) ? args[args.indexOf(`--${name}`) + 1] : dflt);
@@ -205,6 +208,65 @@ const loadTimeline = (page) =>
     })),
     first_motion: window.inrMotion.readyAt,
   }));
+
+/** Replaces (or appends) the markdown section that starts with `heading` in docs/performance.md. */
+function writeSection(heading, section) {
+  let md = existsSync(MD) ? readFileSync(MD, 'utf8') : '# Performance\n\n';
+  const at = md.search(new RegExp(`^${heading.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')}\\s*$`, 'm'));
+  if (at >= 0) {
+    const rest = md.slice(at + 1);
+    const next = rest.search(/^## /m);
+    md = md.slice(0, at) + section + (next >= 0 ? `\n${rest.slice(next)}` : '');
+  } else {
+    md = `${md.trimEnd()}\n\n${section}`;
+  }
+  atomicWrite(MD, md.endsWith('\n') ? md : `${md}\n`);
+}
+
+/** Pages of this build (and of REV's build when given) for the drag: [name, page] at length 40, ready. */
+async function dragContenders() {
+  const pages = [];
+  const open = async (name, url) => {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    const page = await context.newPage();
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    page.on('console', (m) => m.type() === 'error' && errors.push(m.text()));
+    await page.goto(url);
+    await page.waitForFunction(() => window.inrMotion?.readyAt && window.inrMotion.panels.length > 0 && window.inrMotion.panels.every((p) => p.frames > 0), null, { timeout: 120_000 });
+    pages.push({ name, page, context, errors });
+  };
+  let baseServer = null;
+  if (BASELINE_DIST) baseServer = await serveStatic(BASELINE_DIST, PORT + 13);
+  for (const [view, q] of Object.entries(DRAG_QUERIES)) {
+    await open(view, query(q));
+    if (baseServer) await open(`${view}, before (${BASELINE_REV})`, `http://127.0.0.1:${PORT + 13}/?${q}${MODEL === 'default' ? '' : `&model=${MODEL}`}`);
+  }
+  return { pages, close: async () => {
+    for (const p of pages) {
+      p.errors.forEach((e) => log(`console error (${p.name}): ${e}`));
+      await p.context.close();
+    }
+    if (baseServer) await new Promise((r) => baseServer.close(r));
+  } };
+}
+
+if (ONLY === 'drag') {
+  try {
+    const { pages, close } = await dragContenders();
+    results.drag_length_slider = await dragBench(pages.map((p) => [p.name, p.page]), { log });
+    await close();
+  } finally {
+    await browser.close();
+    await new Promise((r) => server.httpServer.close(r));
+  }
+  results.load_average_end = os.loadavg();
+  atomicWrite('docs/performance-drag.json', `${JSON.stringify(results, null, 1)}\n`);
+  const command = BASELINE_DIST ? `bash scripts/bench.sh --baseline ${BASELINE_REV} --only drag` : 'npm run bench -- --only drag';
+  writeSection('## Browser: dragging the length slider', dragSection(results.drag_length_slider, { date: results.date, command, baselineRev: BASELINE_DIST ? BASELINE_REV : null }));
+  log('wrote docs/performance-drag.json and the "## Browser: dragging the length slider" section of docs/performance.md');
+  process.exit(0);
+}
 
 if (ONLY === 'figures') {
   try {
@@ -399,6 +461,11 @@ try {
   log(`6 panels: JS per frame median ${median(frames).toFixed(2)} ms over ${frames.length} frames`);
   errors.push(...compare.errors);
   await compare.context.close();
+  {
+    const { pages, close } = await dragContenders();
+    results.drag_length_slider = await dragBench(pages.map((p) => [p.name, p.page]), { log });
+    await close();
+  }
   results.console_errors = errors;
   results.model_bytes = folderBytes(`public/models/${MODEL}`);
 } finally {
@@ -443,6 +510,8 @@ const rows = [
   ),
   ...Object.entries(results.sample_us).map(([id, r]) => [`GMM sample, one code (${dec(id)}, β ${r.beta_dim}-d, ${r.covariance} covariance)`, `${f(r.median, 1)} µs`, '≤ 50 µs']),
   ['JS time per animation frame, compare view with 6 panels, default figure (the body; median; p95)', `${f(results.frame_js_ms_6_panels.median)} ms; ${f(results.frame_js_ms_6_panels.p95)} ms`, '—'],
+  ...Object.entries(results.drag_length_slider ?? {}).map(([name, r]) => [`Dragging the length slider, ${name.replace('compare6', 'compare view with 6 panels').replace(/^single/, 'single view')}: input → on screen p50; p95 (frames > 33 ms; main-thread stalls > 33 ms; "Browser: dragging the length slider")`,
+    `${f(r.latency_p50_ms, 0)} ms; ${f(r.latency_p95_ms, 0)} ms (${r.frames_over_33ms} / ${r.frames}; ${r.stalls_over_33ms})`, name.startsWith('compare6') ? 'p95 ≤ 50 ms' : '—']),
   ['Shipped model folder', `${f(results.model_bytes / 1e6, 1)} MB`, '≤ 15 MB'],
 ];
 const target = (id) => (id === 'mlp' ? ['browser / PyTorch eager', 1.0] : ['browser / native ORT', 1.5]);

@@ -23,4 +23,5 @@ while [ $# -gt 0 ]; do
 done
 node scripts/bench-browser.mjs --dist "$OUT/dist" "${args[@]}"
 # The command line's start-up (--help, argument errors): python/benchmarks/bench_cli.json, docs/performance.md.
-python/.venv/bin/python -m inrmotion bench cli
+# Not with --only (one browser measurement).
+[[ " ${args[*]-} " == *" --only "* ]] || python/.venv/bin/python -m inrmotion bench cli

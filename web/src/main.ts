@@ -6,7 +6,8 @@ import './styles.css';
 import { App } from './app/app';
 import { openPickedFolder } from './app/open-model';
 import { installDecoderBench } from './app/bench';
-import { browserOrt, runtimeBackend } from './decoder/ort-browser';
+import { browserOrt, runtimeBackend, runtimeThreads } from './decoder/ort-browser';
+import { DecoderWorker } from './decoder/worker-decoder';
 import { MotionGenerator } from './generator/motion-generator';
 import { ModelFolder } from './manifest/model-folder';
 import { openLocation } from './manifest/disk-store';
@@ -30,7 +31,8 @@ async function main(): Promise<void> {
     (err) => errors.report(err),
   );
 
-  const runtime = browserOrt(); // starts the WASM download now, alongside the manifest
+  // The decoders' own thread (decoder/decode-worker.ts) starts the runtime's WASM download now, alongside the manifest.
+  const decoders = new DecoderWorker(runtimeBackend(), runtimeThreads(), browserOrt);
   void runtimeBackend().then((choice) => {
     document.body.dataset['backend'] = choice.backend;
     if (choice.notice) notices.show(choice.notice);
@@ -58,8 +60,8 @@ async function main(): Promise<void> {
     errors.report(new Error(`WebGL is not available in this browser (${(err as Error).message}); motions cannot be drawn.`));
     return;
   }
-  installDecoderBench(runtime, folder.skeleton); // npm run bench's hooks (window.inrMotionBench)
-  const generator = new MotionGenerator(folder, runtime);
+  installDecoderBench(browserOrt, folder.skeleton); // npm run bench's hooks (window.inrMotionBench), on this thread
+  const generator = new MotionGenerator(folder, decoders.create);
   const app = new App(generator, renderer, notices, errors, extra, loadStart);
   fitToContainer(renderer, byId('viewport'), () => app.invalidate());
 }

@@ -48,6 +48,10 @@ export class App {
   private layoutKey = '';
   private round = 0;
   private timer: ReturnType<typeof setTimeout> | undefined;
+  /** The length slider's live rounds (regenerateLive): the next frame's callback, the round in flight, a newer value. */
+  private liveFrame = 0;
+  private liveRound: Promise<void> | null = null;
+  private livePending = false;
   private dirty = true;
   private showTrail = false;
 
@@ -87,6 +91,7 @@ export class App {
       resetFrameTimes: () => this.stats.reset(),
       benchDecode: (d, f, n) => this.benchDecode(d, f, n),
       benchSample: (d, a, l, n) => this.benchSample(d, a, l, n),
+      decodedJoints: (r) => this.generator.generate(r).then((m) => Array.from(m.joints)),
       figureBounds: () => this.view.figureBounds(),
     });
     this.controls.render(this.state, this.availability());
@@ -136,8 +141,28 @@ export class App {
       if (Object.keys(change).length === 1) return; // display only: the motions stay
     }
     clearTimeout(this.timer);
-    if (debounce) this.timer = setTimeout(() => this.regenerateNow(), DEBOUNCE_MS);
+    if (debounce && Object.keys(change).length === 1 && 'length' in change) this.regenerateLive();
+    else if (debounce) this.timer = setTimeout(() => this.regenerateNow(), DEBOUNCE_MS);
     else this.regenerateNow();
+  }
+
+  /**
+   * While the length slider is dragged: a round at the next animation frame, never two rounds at once, the newest
+   * value wins (a value that arrives during a round is taken up by the round after it; values in between are skipped).
+   */
+  private regenerateLive(): void {
+    this.livePending = true;
+    if (this.liveFrame !== 0 || this.liveRound) return;
+    this.liveFrame = requestAnimationFrame(() => {
+      this.liveFrame = 0;
+      this.livePending = false;
+      this.liveRound = this.regenerate(true)
+        .catch((err: unknown) => this.errors.report(err))
+        .finally(() => {
+          this.liveRound = null;
+          if (this.livePending) this.regenerateLive();
+        });
+    });
   }
 
   /** Failures inside a round are handled per panel; anything else still lands in the error panel. */
@@ -158,7 +183,8 @@ export class App {
     return { kind: 'generated', title: label(r.action), details: `${r.length} frames · ${dec} · seed ${r.seed}` };
   }
 
-  private async regenerate(): Promise<void> {
+  /** `live`: a length-slider round, which keeps the clock's time instead of starting the motions over. */
+  private async regenerate(live = false): Promise<void> {
     const round = ++this.round;
     const state = this.state;
     const requests = panelsFor(state, this.manifest);
@@ -173,11 +199,14 @@ export class App {
     perf.dataset['busy'] = 'true';
     const probes: Probe['panels'] = [];
     let lastGenerated: GeneratedMotion | null = null;
+    // Every panel's motion is asked for at once, so the decoder can run panels of one length as one batch.
+    const produced = requests.map((r) => this.produce(r));
+    produced.forEach((p) => p.catch(() => undefined)); // a superseded round leaves its later panels unawaited
     for (let i = 0; i < requests.length; i++) {
       const req = requests[i]!;
       this.view.setLabel(i, specs[i]!);
       try {
-        const motion = await this.produce(req);
+        const motion = await produced[i]!;
         if (round !== this.round) return; // a newer state took over
         if (!motion) {
           this.view.setFailed(i, 'No real sequence of this action is shipped.');
@@ -199,7 +228,10 @@ export class App {
         probes.push({ ...specs[i]!, frames: 0, fps: 0, firstFrame: [] });
         this.handleFailure(err, req);
       }
-      if (i === 0 || i === requests.length - 1) this.restartClock();
+      if (i === 0 || i === requests.length - 1) {
+        if (live) this.clock.setTimeline(this.view.duration(), this.generator.model.fps);
+        else this.restartClock();
+      }
     }
     if (round !== this.round) return;
     perf.dataset['busy'] = 'false';

@@ -34,11 +34,12 @@ declare global {
   }
 }
 
-export function installDecoderBench(ort: Promise<OrtModule>, skeleton: Skeleton): void {
+/** `ort`: the page thread's runtime, started on the benchmark's first call (the app decodes in its worker). */
+export function installDecoderBench(ort: () => Promise<OrtModule>, skeleton: Skeleton): void {
   /** A contender's session, and the ms its creation and warm-up took (the download not included). */
   const open = async (c: BenchContender, codeDim: number, outputDim: number) => {
     const bytes = new Uint8Array(await (await fetch(c.url)).arrayBuffer());
-    const runtime = await ort;
+    const runtime = await ort();
     const t0 = performance.now();
     const session = await DecoderSession.create(runtime, bytes, { codeDim, outputDim }, c.url, 60, c.options);
     return { session, createMs: performance.now() - t0 };

@@ -30,6 +30,8 @@ export interface Probe {
   /** Bench hooks: raw decoder and sampler timings (ms per call), outside the UI. */
   benchDecode: (decoder: string, frames: number, runs: number) => Promise<number[]>;
   benchSample: (decoder: string, action: string, length: number, runs: number) => Promise<number>;
+  /** One motion generated as a panel would be, outside the UI: its joints [T·J·3] (the WebGPU parity spec). */
+  decodedJoints: (request: { decoder: string; action: string; length: number; seed: number }) => Promise<number[]>;
   /** Each panel's figure on the canvas (CSS px from its top left), from the pose last drawn; null if none. */
   figureBounds: () => ({ x: number; y: number; w: number; h: number } | null)[];
   /** ms from the app's start to the first motion on screen. */

@@ -5,6 +5,7 @@
  */
 import { DecoderSession } from '../decoder/session';
 import type { OrtModule } from '../decoder/session';
+import type { Decoder, DecoderFactory } from '../decoder/worker-decoder';
 import { approximateEndSites } from '../kinematics/end-sites';
 import { forwardKinematics } from '../kinematics/fk';
 import { repairUnreliableSixd } from '../kinematics/sixd-repair';
@@ -65,22 +66,25 @@ function allWithin(values: ArrayLike<number>, limit: number): boolean {
 }
 
 export class MotionGenerator {
-  private readonly sessions = new Map<string, Promise<DecoderSession>>();
+  private readonly sessions = new Map<string, Promise<Decoder>>();
 
-  /** `ort` may still be loading (the page starts the WASM download early); only sessions wait for it. */
+  /**
+   * `decoders`: onnxruntime-web on this thread (it may still be loading; only sessions wait for it), or a factory
+   * of decoders that run elsewhere (the app's decoder worker, decoder/worker-decoder.ts).
+   */
   constructor(
     readonly model: ModelFolder,
-    private readonly ort: OrtModule | Promise<OrtModule>,
+    private readonly decoders: OrtModule | Promise<OrtModule> | DecoderFactory,
   ) {}
 
   /** Creates (once) and warms up a decoder's session; later calls share it. A failed one is retried. */
-  prepare(decoderId: string): Promise<DecoderSession> {
+  prepare(decoderId: string): Promise<Decoder> {
     let p = this.sessions.get(decoderId);
     if (!p) {
       const info = this.model.decoder(decoderId);
-      p = Promise.all([this.model.onnxBytes(decoderId), this.ort]).then(([bytes, ort]) =>
-        DecoderSession.create(ort, bytes, { codeDim: info.code_dim, outputDim: info.output_dim }, this.model.describe(info.onnx)),
-      );
+      const d = this.decoders;
+      const make: DecoderFactory = typeof d === 'function' ? d : (bytes, shape, file) => Promise.resolve(d).then((ort) => DecoderSession.create(ort, bytes, shape, file));
+      p = this.model.onnxBytes(decoderId).then((bytes) => make(bytes, { codeDim: info.code_dim, outputDim: info.output_dim }, this.model.describe(info.onnx)));
       void p.then(() => performance.mark(`inr:session-${decoderId}`), () => undefined);
       p.catch(() => this.sessions.delete(decoderId));
       this.sessions.set(decoderId, p);
