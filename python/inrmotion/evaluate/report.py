@@ -72,6 +72,12 @@ def quality_bar(result: dict) -> list[tuple[str, str, bool | None]]:
         near = max(acts.items(), key=lambda kv: kv[1]["near_identical_mean"])
         out.append(("near-identical seed pairs ≤ 5 % (every action)",
                     f"max {near[1]['near_identical_mean']:.2f} ({near[0]})", near[1]["near_identical_mean"] <= 0.05))
+        judged = [a["completion"] for a in acts.values() if (a.get("completion") or {}).get("judged_lengths")]
+        if judged:
+            below = sum(len(c["lengths_below_bar"]) for c in judged)
+            total = sum(c["judged_lengths"] for c in judged)
+            out.append(("samples complete their action in ≥ 90 % of draws at every judged slider length",
+                        f"{total - below}/{total} lengths", below == 0))
     comp = (result.get("completeness") or {}).get("generated")
     if comp and comp.get("fraction_passing") is not None:
         out.append(("completeness cells passing (no bar yet)",

@@ -63,9 +63,12 @@ def sweep_action(run, gmm, action: int, recognizer, training_betas: np.ndarray, 
                  seeds: int = 8) -> dict:
     from inrmotion.generative.sampler import sample_code
 
+    from inrmotion.evaluate.verdicts import judge_for, summarise as summarise_verdicts
+
     lo, hi = gmm.spans[0][0], gmm.spans[-1][1]
     trained = {int(n) for n in trained_lengths}
     pop = real_pop_threshold(run, action)
+    judge = judge_for(run.dataset, action)
     rows = []
     for length in range(lo, hi + 1):
         with warnings.catch_warnings():
@@ -78,12 +81,14 @@ def sweep_action(run, gmm, action: int, recognizer, training_betas: np.ndarray, 
                      "accuracy": float(np.mean(np.argmax(logits, axis=1) == action)),
                      "near_identical": near_identical_share(joints),
                      "pops": float(np.mean([largest_rotation_step(r) > pop for r in root])),
-                     "pops_unrepaired": float(np.mean([largest_rotation_step(r) > pop for r in unrepaired]))})
+                     "pops_unrepaired": float(np.mean([largest_rotation_step(r) > pop for r in unrepaired])),
+                     "completes": None if judge is None else judge.share(length, list(joints), list(root))})
     reference = float(np.median([r["distance"] for r in rows if r["trained"]]))
     for r in rows:
         r["plausibility"] = r.pop("distance") / reference
     out = summarise(rows, reference)
     out["pop_threshold_deg"] = pop
+    out["completion"] = None if judge is None else {"measure": judge.measure, **(summarise_verdicts(rows) or {})}
     return out
 
 
@@ -132,9 +137,12 @@ def render_markdown(sweep: dict, title: str) -> str:
              "whose root turns more in one frame than twice the action's fastest real one-frame turn (as drawn, "
              "after the repair of unreliable 6D frames; in brackets without it). Worst lengths as [length, value].",
              "",
+             "Completes = share of draws that do the action, judged per draw against the real sequences within "
+             "±15 % of the length (evaluate/verdicts.py; – where the action has no criterion or no real sequence "
+             "is near), mean over judged lengths, then the worst lengths.", "",
              "| action | lengths (untrained) | plausibility worst | lengths over bar | accuracy mean (untrained) | "
-             "accuracy worst | near-identical mean | near-identical worst | pops mean | pops worst |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "accuracy worst | near-identical mean | near-identical worst | pops mean | pops worst | completes |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, s in sweep["actions"].items():
         over = s["plausibility_over_bar"]
         over_text = "none" if not over else f"{len(over)}: {_ranges(over)}"
@@ -143,8 +151,15 @@ def render_markdown(sweep: dict, title: str) -> str:
                      f"{over_text} | {s['accuracy_mean']:.2f} ({acc_u}) | {_pairs(s['accuracy_worst'])} | "
                      f"{s['near_identical_mean']:.2f} | {_pairs(s['near_identical_worst'])} | "
                      + (f"{s['pops_mean']:.2f}{_unrepaired(s)} | {_pairs(s['pops_worst'])} |" if "pops_mean" in s
-                        else "– | – |"))
+                        else "– | – |") + f" {_completes(s)} |")
     return "\n".join(lines) + "\n"
+
+
+def _completes(s: dict) -> str:
+    c = s.get("completion")
+    if not c or "mean" not in c:
+        return "–"
+    return f"{c['mean']:.2f} ({c['judged_lengths']} lengths; worst {_pairs(c['worst'])})"
 
 
 def _unrepaired(s: dict) -> str:
