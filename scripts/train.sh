@@ -58,7 +58,7 @@ log "exporting -> $OUT"
 "$PY" -m inrmotion export --run "$RUNS/default-mlp" --run "$RUNS/default-transformer" \
   --actor-run "$RUNS/default-actor" --out "$OUT" --name default --force --replace-shipped
 log "test vectors -> $VECTORS/"
-"$PY" -m inrmotion.export.vectors --model "$OUT" --out "$VECTORS"
+"$PY" -m inrmotion vectors --model "$OUT" --out "$VECTORS"
 
 log "done:"
 log "  runs:        $RUNS/default-{mlp,transformer,actor} (config, checkpoint, losses, summary, gmm/)"

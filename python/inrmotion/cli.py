@@ -25,6 +25,18 @@ STAGE_CLIS = (
 )
 
 
+# The `python -m inrmotion.<module>` entries that predate the sub-commands, and the sub-command each one runs:
+# one parser, one behaviour (the same --force output checks, the same error lines).
+MODULE_COMMANDS = {
+    "inrmotion.data.cmu_vendor": ("data", "cmu-vendor"),
+    "inrmotion.evaluate.ablations": ("ablations",),
+    "inrmotion.evaluate.comparison": ("comparison",),
+    "inrmotion.export.vectors": ("vectors",),
+    "inrmotion.export.actor_vectors": ("actor-vectors",),
+    "inrmotion.export.bench_decode": ("bench", "decode"),
+}
+
+
 class CommandParser(argparse.ArgumentParser):
     """A parser whose sub-commands report their own unknown flags: `inrmotion export --rnu x` prints export's
     usage and the nearest flag, not the top-level usage (argparse's default hands extras up to the root)."""
@@ -72,6 +84,11 @@ def main(argv: list[str] | None = None) -> int:
               "(writes are atomic); run the command again", file=sys.stderr)
         return 130
     return int(result or 0)
+
+
+def run_module(module: str, argv: list[str] | None = None) -> int:
+    """What `python -m <module>` runs: its sub-command, with the module's arguments."""
+    return main([*MODULE_COMMANDS[module], *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

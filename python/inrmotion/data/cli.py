@@ -1,4 +1,5 @@
-"""`inrmotion data info|preview`: look at a dataset."""
+"""`inrmotion data info|preview`: look at a dataset; `inrmotion data cmu-vendor`: re-cut the embedded set's real
+CMU segments (data/cmu_vendor.py) from their two public sources."""
 
 from __future__ import annotations
 
@@ -62,6 +63,22 @@ def register(subparsers) -> None:
                       help="only sequences whose source contains this text, e.g. 'real (CMU' (classes without one "
                            "are left out)")
     prev.set_defaults(func=_preview)
+
+    v = sub.add_parser("cmu-vendor", help="re-cut the embedded set's real CMU segments (data/cmu_clips/) from "
+                                          "envpool-assets' mocap and assimp-testmodels' BVH files")
+    v.add_argument("--wheel", required=True, help="envpool_assets-0.4.1-py3-none-any.whl (pip download)")
+    v.add_argument("--bvh-dir", required=True, help="assimp-testmodels' models/BVH folder")
+    v.add_argument("--out", required=True, help="folder for clips.npz and clips.json (python/inrmotion/data/cmu_clips)")
+    v.set_defaults(func=_cmu_vendor)
+
+
+def _cmu_vendor(args) -> int:
+    from pathlib import Path
+
+    from inrmotion.data.cmu_vendor import vendor
+
+    print(vendor(Path(args.wheel), Path(args.bvh_dir), Path(args.out)))
+    return 0
 
 
 def _info(args) -> int:

@@ -1,6 +1,6 @@
 """The paper's ablations at CPU size → reports/ablations.md (+ .json).
 
-    python -m inrmotion.evaluate.ablations [--only gmm --only logvar ...]   (or `inrmotion ablations`)
+    inrmotion ablations [--only gmm --only logvar ...]   (or `python -m inrmotion.evaluate.ablations`, the same)
 
 Tables (Cervantes et al. 2022): 4 log-variance init 1 / 0 / −10 for MLP and Transformer, 5 number of GMM
 components 1 / 3 / 5 / 10 / 15, 6 temporal mini-batch R5 / R10 / C5 / C60, 7 composition concat / add.
@@ -11,7 +11,6 @@ The numbers are ours on another dataset; trends, not values, are comparable with
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -196,31 +195,10 @@ def run_ablations(cfg: AblationConfig, log=print, dataset=None) -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m inrmotion.evaluate.ablations", description=__doc__.splitlines()[0])
-    p.add_argument("--out", default="reports/ablations.md")
-    p.add_argument("--only", action="append", choices=TABLES)
-    p.add_argument("--replications", type=int, default=5)
-    p.add_argument("--threads", type=int, default=1)
-    p.add_argument("--transformer-rows", action="store_true", help="add the paper's Transformer rows of Tables 6, 7")
-    p.add_argument("--gmm-attempts", type=int, default=3, help="GMM seeds per component count (the paper: 100)")
-    p.add_argument("--per-class", type=int, default=AblationConfig.per_class,
-                   help=f"sequences per action in the subset (default {AblationConfig.per_class}; the set has 40)")
-    p.add_argument("--from-json", default=None, help="only re-render the Markdown from a previous ablations.json")
-    args = p.parse_args(argv)
-    if args.from_json:
-        from inrmotion.evaluate.ablation_report import ablation_markdown
+    """`python -m inrmotion.evaluate.ablations` is `inrmotion ablations` (one parser: inrmotion/cli.py)."""
+    from inrmotion.cli import run_module
 
-        atomic_write_text(Path(args.out), ablation_markdown(json.loads(Path(args.from_json).read_text())))
-        return 0
-    import torch
-
-    torch.set_flush_denormal(True)
-    torch.set_num_threads(args.threads)
-    run_ablations(AblationConfig(out=Path(args.out), only=args.only, replications=args.replications,
-                                 transformer_rows=args.transformer_rows, gmm_attempts=args.gmm_attempts,
-                                 per_class=args.per_class))
-    return 0
-
+    return run_module("inrmotion.evaluate.ablations", argv)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,4 +1,6 @@
-"""`inrmotion recognizer train`, `inrmotion evaluate` and `inrmotion ablations`."""
+"""`inrmotion recognizer train`, `inrmotion evaluate`, `inrmotion ablations`, `inrmotion comparison` and
+`inrmotion report`: every evaluation tool, one parser each (the `python -m inrmotion.evaluate.<module>` entries
+run these, inrmotion/cli.py's MODULE_COMMANDS)."""
 
 from __future__ import annotations
 
@@ -97,16 +99,70 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
-def cmd_ablations(args) -> int:
-    from inrmotion.evaluate.ablations import AblationConfig, run_ablations
+# The ablation tables (evaluate/ablations.py's TABLES; tests/python/test_cli_one.py checks they agree):
+# listed here so that parsing imports no torch.
+ABLATION_TABLES = ("logvar", "gmm", "temporal", "composition")
 
+
+def cmd_ablations(args) -> int:
     from inrmotion.outputs import check_file_out
 
-    for path in (Path(args.out), Path(args.out).with_suffix(".json")):
+    out = Path(args.out)
+    if args.from_json:  # only re-render the Markdown: no training, and the JSON is an input, not an output
+        check_file_out(out, force=args.force)
+        from inrmotion.atomic import atomic_write_text
+        from inrmotion.evaluate.ablation_report import ablation_markdown
+
+        atomic_write_text(out, ablation_markdown(_read_json(args.from_json)))
+        print(f"inrmotion ablations: {args.from_json} -> {out}")
+        return 0
+    for path in (out, out.with_suffix(".json")):  # before the (tens of minutes of) training
         check_file_out(path, force=args.force)
     _setup(args.threads)
-    run_ablations(AblationConfig(out=Path(args.out), only=args.only, replications=args.replications))
+    from inrmotion.evaluate.ablations import AblationConfig, run_ablations
+
+    run_ablations(AblationConfig(out=out, only=args.only, replications=args.replications,
+                                 transformer_rows=args.transformer_rows,
+                                 **_given(args, ("gmm_attempts", "per_class"))))
     return 0
+
+
+def cmd_comparison(args) -> int:
+    from inrmotion.outputs import check_file_out
+
+    check_file_out(Path(args.out), force=args.force)
+    from inrmotion.atomic import atomic_write_text
+    from inrmotion.evaluate.comparison import comparison_markdown
+
+    results = [_read_json(f) for f in args.results]
+    atomic_write_text(Path(args.out), comparison_markdown(results, args.results))
+    print(f"inrmotion comparison: wrote {args.out}")
+    return 0
+
+
+def cmd_report(args) -> int:
+    from inrmotion.outputs import check_file_out
+
+    check_file_out(Path(args.out), force=args.force)
+    from inrmotion.atomic import atomic_write_text
+    from inrmotion.evaluate.report import summary_markdown
+
+    atomic_write_text(Path(args.out), summary_markdown([_read_json(f) for f in args.results]))
+    print(f"inrmotion report: wrote {args.out}")
+    return 0
+
+
+def _read_json(path: str):
+    import json
+
+    from inrmotion.errors import UserError
+
+    try:
+        return json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise UserError(f"{path}: not found; pass an evaluation JSON (reports/<run>.json)") from None
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        raise UserError(f"{path}: not readable JSON ({err}); pass the file `inrmotion evaluate` wrote") from None
 
 
 def _given(args, names) -> dict:
@@ -151,9 +207,27 @@ def register(sub) -> None:
     e.set_defaults(func=cmd_evaluate)
 
     a = sub.add_parser("ablations", help="the paper's ablations (Tables 4-7) at CPU size -> reports/ablations.md")
-    a.add_argument("--out", default="reports/ablations.md")
-    a.add_argument("--only", action="append", help="run only this table: gmm, logvar, composition, temporal")
+    a.add_argument("--out", default="reports/ablations.md", help="Markdown file (its .json is written beside it)")
+    a.add_argument("--only", action="append", choices=ABLATION_TABLES, help="run only this table (repeat)")
     a.add_argument("--replications", type=int, default=5)
+    a.add_argument("--transformer-rows", action="store_true", help="add the paper's Transformer rows of Tables 6, 7")
+    a.add_argument("--gmm-attempts", type=int, default=None, help="GMM seeds per component count (default 3; the "
+                                                                   "paper: 100)")
+    a.add_argument("--per-class", type=int, default=None,
+                   help="sequences per action in the subset (default 15; the set has 40)")
+    a.add_argument("--from-json", default=None, help="only re-render --out from a previous ablations.json")
     a.add_argument("--force", action="store_true", help="replace --out (and its .json) if they exist")
     a.add_argument("--threads", type=int, default=1)
     a.set_defaults(func=cmd_ablations)
+
+    c = sub.add_parser("comparison", help="the INR-vs-ACTOR table from evaluation JSONs -> reports/actor-comparison.md")
+    c.add_argument("results", nargs="+", help="evaluation JSONs (INR runs first, then ACTOR)")
+    c.add_argument("--out", required=True, help="Markdown file to write")
+    c.add_argument("--force", action="store_true", help="replace --out if it exists")
+    c.set_defaults(func=cmd_comparison)
+
+    s = sub.add_parser("report", help="the short results table (README, reports/README.md) from evaluation JSONs")
+    s.add_argument("results", nargs="+", help="reports/<run>.json files")
+    s.add_argument("--out", required=True, help="Markdown file to write")
+    s.add_argument("--force", action="store_true", help="replace --out if it exists")
+    s.set_defaults(func=cmd_report)

@@ -1,19 +1,18 @@
 """The INR-vs-ACTOR comparison (docs/evaluation.md, "ACTOR"): one table with the real, INR-MLP,
 INR-Transformer and ACTOR rows, and accuracy / FID per absolute length bin, from `inrmotion evaluate` JSONs.
 
-    python -m inrmotion.evaluate.comparison reports/default-mlp.json reports/default-transformer.json \\
+    inrmotion comparison reports/default-mlp.json reports/default-transformer.json \\
         reports/default-actor.json --out reports/actor-comparison.md
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
 from inrmotion.errors import UserError
-from inrmotion.evaluate.report import (_complete_cell, _novelty_cell, atomic_write_text, cell, dataset_caption,
+from inrmotion.evaluate.report import (_complete_cell, _novelty_cell, cell, dataset_caption,
                                        decoder_label, table)
 
 COLUMNS = [("fid", "FID ↓", 3), ("accuracy", "Accuracy ↑", 3), ("diversity", "Diversity →", 3),
@@ -88,19 +87,10 @@ def comparison_markdown(results: list[dict], files: list[str]) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m inrmotion.evaluate.comparison", description=__doc__.split("\n")[0])
-    p.add_argument("results", nargs="+", help="evaluation JSONs (INR runs first, then ACTOR)")
-    p.add_argument("--out", required=True, help="Markdown file to write")
-    args = p.parse_args(argv)
-    try:
-        results = [json.loads(Path(f).read_text()) for f in args.results]
-        atomic_write_text(Path(args.out), comparison_markdown(results, args.results))
-    except (UserError, OSError, json.JSONDecodeError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    print(f"wrote {args.out}")
-    return 0
+    """`python -m inrmotion.evaluate.comparison` is `inrmotion comparison` (one parser: inrmotion/cli.py)."""
+    from inrmotion.cli import run_module
 
+    return run_module("inrmotion.evaluate.comparison", argv)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,13 +1,12 @@
 """tests/vectors/actor_prior.json: ACTOR's prior draws (docs/sampling.md §6) for the TypeScript sampler.
 
-    python -m inrmotion.export.actor_vectors --out tests/vectors
+    inrmotion actor-vectors --out tests/vectors
 
 Needs no model: fixed float32 biases (odd and even sizes), four seeds, and Python's codes.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -34,17 +33,19 @@ def actor_prior_vectors() -> dict:
             "cases": cases}
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m inrmotion.export.actor_vectors", description=__doc__.split("\n")[0])
-    p.add_argument("--out", default="tests/vectors")
-    args = p.parse_args(argv)
-    path = Path(args.out) / "actor_prior.json"
+def write_actor_vectors(out_dir: Path) -> Path:
+    path = Path(out_dir) / "actor_prior.json"
     from inrmotion.train.checkpoint import atomic_write_json
 
     atomic_write_json(path, actor_prior_vectors())
-    print(f"wrote {path}")
-    return 0
+    return path
 
+
+def main(argv=None) -> int:
+    """`python -m inrmotion.export.actor_vectors` is `inrmotion actor-vectors` (one parser: inrmotion/cli.py)."""
+    from inrmotion.cli import run_module
+
+    return run_module("inrmotion.export.actor_vectors", argv)
 
 if __name__ == "__main__":
     sys.exit(main())

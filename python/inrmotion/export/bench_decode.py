@@ -2,7 +2,7 @@
 browser figures): PyTorch eager through the project's decoder module and native onnxruntime on the very
 ONNX files the browser times, 1 thread each, on the same machine.
 
-    python -m inrmotion.export.bench_decode --model public/models/default \\
+    inrmotion bench decode --model public/models/default \\
         --run reports/shipped-runs/default-mlp --run reports/shipped-runs/default-transformer [--variants DIR] [--repeats N] --out FILE.json
 
 The decoders are rebuilt from each run's config.json + checkpoint.pt (the weights the shipped ONNX was exported
@@ -17,7 +17,6 @@ browser benchmark can alternate native and browser blocks and both meet the same
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import platform
@@ -150,33 +149,24 @@ def serve(model: Path, runs: list[Path], variants: Path | None, stdin=sys.stdin,
                           "load_average": os.getloadavg()}), file=stdout, flush=True)
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--model", default="public/models/default")
-    p.add_argument("--run", action="append", required=True, help="run folder a decoder was exported from (repeat)")
-    p.add_argument("--variants", default=None, help="folder for the graph variants (also timed natively)")
-    p.add_argument("--repeats", type=int, default=120)
-    p.add_argument("--out", help="JSON file for the figures")
-    p.add_argument("--serve", action="store_true", help="time blocks on request (stdin/stdout JSON lines)")
-    args = p.parse_args(argv)
-    variants = Path(args.variants) if args.variants else None
-    runs = [Path(r) for r in args.run]
-    try:
-        if args.serve:
-            serve(Path(args.model), runs, variants)
-            return 0
-        if not args.out:
-            raise UserError("bench_decode: pass --out FILE.json (or --serve)")
-        result = bench_decoders(Path(args.model), runs, variants, args.repeats)
-    except UserError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    out = Path(args.out)
+def run(model: Path, runs: list[Path], variants: Path | None, repeats: int, out: Path | None, serve_: bool) -> None:
+    """`inrmotion bench decode`: time the decoders (or serve timings on request) and write the figures."""
+    if serve_:
+        serve(model, runs, variants)
+        return
+    if out is None:
+        raise UserError("bench decode: pass --out FILE.json (or --serve)")
+    result = bench_decoders(model, runs, variants, repeats)
     tmp = out.with_name(f"{out.name}.{os.getpid()}.tmp")
     tmp.write_text(json.dumps(result, indent=1) + "\n")
     tmp.replace(out)
-    return 0
 
+
+def main(argv=None) -> int:
+    """`python -m inrmotion.export.bench_decode` is `inrmotion bench decode` (one parser: inrmotion/cli.py)."""
+    from inrmotion.cli import run_module
+
+    return run_module("inrmotion.export.bench_decode", argv)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,6 +1,6 @@
 """Python → TypeScript test vectors (tests/vectors/), written from an exported model folder.
 
-    python -m inrmotion.export.vectors --model public/models/default --out tests/vectors
+    inrmotion vectors --model public/models/default --out tests/vectors
 
 prng.json (docs/sampling.md §1–3), gmm_formats.json (§4 on small files of each GMM form) and
 sampling_edges.json (§4's edges: ties, boundaries, zero weights) need no model; sampling.json, fk.json,
@@ -10,7 +10,6 @@ the exported folder only (its GMM JSON, skeleton.json and decoder.onnx), exactly
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
@@ -185,28 +184,26 @@ def write_json(path: Path, data: dict, indent: int | None = 1) -> None:
         raise
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m inrmotion.export.vectors", description=__doc__.splitlines()[0])
-    parser.add_argument("--model", type=Path, help="exported model folder (omit to write prng.json only)")
-    parser.add_argument("--out", type=Path, default=Path("tests/vectors"))
-    args = parser.parse_args(argv)
-    write_json(args.out / "prng.json", prng_vectors())
-    write_json(args.out / "gmm_formats.json", gmm_format_vectors())
-    write_json(args.out / "sampling_edges.json", edge_vectors())
+def write_vectors(out: Path, model: Path | None = None) -> list[str]:
+    """Every vector file into ``out``: the model-free ones always, the model's own with ``model``."""
+    write_json(out / "prng.json", prng_vectors())
+    write_json(out / "gmm_formats.json", gmm_format_vectors())
+    write_json(out / "sampling_edges.json", edge_vectors())
     written = ["prng.json", "gmm_formats.json", "sampling_edges.json"]
-    if args.model is not None:
+    if model is not None:
         from inrmotion.export.cleanup_vectors import write_cleanup_vectors
         from inrmotion.export.model_vectors import write_model_vectors
-        from inrmotion.errors import UserError
-        try:
-            written += write_model_vectors(args.model, args.out)
-            written += write_cleanup_vectors(args.model, args.out)
-        except UserError as err:
-            print(f"vectors: error: {err}", file=sys.stderr)
-            return 2
-    print(f"wrote {', '.join(written)} to {args.out}")
-    return 0
 
+        written += write_model_vectors(model, out)
+        written += write_cleanup_vectors(model, out)
+    return written
+
+
+def main(argv=None) -> int:
+    """`python -m inrmotion.export.vectors` is `inrmotion vectors` (one parser: inrmotion/cli.py)."""
+    from inrmotion.cli import run_module
+
+    return run_module("inrmotion.export.vectors", argv)
 
 if __name__ == "__main__":
     sys.exit(main())
