@@ -1,5 +1,7 @@
-"""The motion data layer: skeleton + FK, rotations, dataset container, embedded DeepMimic set, HumanAct12,
-folders of BVH files."""
+"""The motion data layer: skeletons and batched FK, rotations (6D), the dataset container, and every dataset the
+project reads — the embedded set (DeepMimic clips and real CMU performances, augmented), HumanAct12, folders of
+BVH files — with retargeting onto the humanoid, the CMU vendoring tool, and BVH / glTF writers for one motion
+(docs/dataset.md)."""
 
 from __future__ import annotations
 

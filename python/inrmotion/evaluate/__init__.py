@@ -1,6 +1,7 @@
-"""The evaluation protocol: Action2Motion-style recognizer, FID / accuracy / diversity / multimodality / MMS,
-motion metrics, the replicated protocol with its real-data row, reports and the paper's ablations
-(docs/evaluation.md)."""
+"""Judging a run (docs/evaluation.md): the recognizer, FID / accuracy / diversity / multimodality / MMS, motion
+metrics, the replicated protocol with its real, reconstructed and replay rows, completeness per length, novelty
+(data copying), the slider sweep, collapse on the sampled distribution, the reports, the INR-vs-ACTOR comparison
+and the paper's ablations beside the paper's published values."""
 
 from inrmotion.lazy import lazy_getattr  # stdlib only
 

@@ -1,5 +1,7 @@
-"""The generative model: Algorithm 1 intervals, GMMs with collapse detection, the docs/sampling.md PRNG and
-the reference sampler."""
+"""The generative model: the length-conditional (β, length) GMM per action that `inrmotion fit` writes by default,
+Algorithm 1's intervals, collapse detection, the GMM files the browser reads, the PRNG shared with the browser,
+the reference sampler, ACTOR's prior, generation to files, completion from a clip and foot locking
+(docs/sampling.md)."""
 
 from inrmotion.lazy import lazy_getattr  # stdlib only
 

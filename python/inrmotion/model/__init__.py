@@ -1,4 +1,5 @@
-"""The paper's model: time embedding τ, variational codes (sequence β / action α), composition, decoders."""
+"""The networks: time embedding τ, variational codes (sequence β / action α) and their composition, the MLP and
+Transformer decoders, and the ACTOR baseline's CVAE (model/actor.py)."""
 
 from inrmotion.model.codes import COMPOSITIONS, VariationalCodes, code_dim, compose
 from inrmotion.model.decoders import MLPDecoder, OutputScaling, TransformerDecoderModel, build_decoder

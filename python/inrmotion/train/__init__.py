@@ -1,4 +1,7 @@
-"""Training: typed configs + presets, losses, the alternating trainer, checkpoints/resume, run loading, bench."""
+"""Training: typed configs and the eight presets (INR and ACTOR), losses, the alternating trainer with
+checkpoints and resume, sharded training under torchrun, ACTOR's objective and trainer, run folders and their
+packed form (`inrmotion pack`), run loading for the later stages, and the training benchmarks
+(docs/training.md)."""
 
 from inrmotion.train.config import LossConfig, ModelConfig, OptimConfig, TrainConfig
 from inrmotion.train.presets import PRESETS, get_preset
