@@ -28,6 +28,7 @@ import { FrameStats, startLoop } from './animate';
 import { installProbe } from './probe';
 import { ViewRecorder } from './record-view';
 import { VideoControls } from '../ui/video-controls';
+import { CharacterControls } from '../ui/character-controls';
 import type { Probe } from './probe';
 
 const DEBOUNCE_MS = 120;
@@ -54,6 +55,7 @@ export class App {
   private livePending = false;
   private dirty = true;
   private showTrail = false;
+  private characterControls: CharacterControls;
 
   constructor(
     private readonly generator: MotionGenerator,
@@ -75,6 +77,7 @@ export class App {
     this.view.setFigure(this.state.figure);
     this.recorder = new ViewRecorder(renderer, this.view, () => generator.model.fps);
     new VideoControls((repeats, signal, onProgress) => this.record(repeats, signal, onProgress));
+    this.characterControls = new CharacterControls((files) => void this.loadCharacter(files), () => this.setCharacter(null));
     this.controls = new Controls(this.manifest.actions, this.manifest.decoders, generator.model.fps, (c, o) => this.update(c, o?.debounce ?? false), Boolean(this.manifest.real_samples));
     this.playback = new PlaybackBar(this.clock);
     this.clock.fps = generator.model.fps;
@@ -93,6 +96,7 @@ export class App {
       benchSample: (d, a, l, n) => this.benchSample(d, a, l, n),
       decodedJoints: (r) => this.generator.generate(r).then((m) => Array.from(m.joints)),
       figureBounds: () => this.view.figureBounds(),
+      characterPoses: () => this.view.characterPoses(),
     });
     this.controls.render(this.state, this.availability());
     this.writeUrl();
@@ -284,6 +288,28 @@ export class App {
     const dec = this.manifest.decoders.find((d) => d.id === m.request.decoder)?.label ?? m.request.decoder;
     byId('perf').textContent = `${dec} · ${m.frames} frames · ${m.inferenceMs.toFixed(1)} ms`;
     this.probe.lastInferenceMs = m.inferenceMs;
+  }
+
+  /** A user's character, read here and retargeted in every panel; what it lacks is said in a notice. */
+  private async loadCharacter(files: File[]): Promise<void> {
+    const name = files.find((f) => /\.(glb|gltf|vrm)$/i.test(f.name))?.name ?? files[0]!.name;
+    this.characterControls.loading(name);
+    try {
+      const [{ loadCharacter }, { Retargeter }] = await Promise.all([import('../scene/load-character'), import('../retarget/retarget')]);
+      const c = await loadCharacter(files);
+      this.setCharacter(c, new Retargeter(c.rig, this.generator.model.skeleton));
+      this.characterControls.show(`${c.name}: ${c.rig.names.length} bones, ${c.rig.map.scheme} names${c.notice ? ' — some bones are missing (see the notice)' : ''}.`, 'ready');
+      if (c.notice) this.notices.show(c.notice);
+      if (this.state.figure === 'sticks') this.update({ figure: 'body' }, false);
+    } catch (err) {
+      this.characterControls.show(err instanceof Error ? err.message : String(err), 'failed');
+    }
+  }
+
+  private setCharacter(c: import('../scene/load-character').Character | null, rt: import('../retarget/retarget').Retargeter | null = null): void {
+    this.view.setCharacter(c, rt);
+    if (!c) this.characterControls.show('', 'none');
+    this.dirty = true;
   }
 
   private async record(repeats: number, signal: AbortSignal, onProgress: (done: number, total: number) => void): Promise<string> {

@@ -34,6 +34,8 @@ export interface Probe {
   decodedJoints: (request: { decoder: string; action: string; length: number; seed: number }) => Promise<number[]>;
   /** Each panel's figure on the canvas (CSS px from its top left), from the pose last drawn; null if none. */
   figureBounds: () => ({ x: number; y: number; w: number; h: number } | null)[];
+  /** Each panel's user character as drawn: its mapped bones' world positions by role, and the source pose points. */
+  characterPoses: () => ({ bones: Record<string, number[]>; source: number[] } | null)[];
   /** ms from the app's start to the first motion on screen. */
   loadMs: number | null;
   /** performance.now() (ms since navigation start) at the first animation frame that drew a motion. */

@@ -4,11 +4,13 @@
  * views are this with 1, 2–6 or one-per-action cells.
  */
 import { Vector3, type Scene, type WebGLRenderer } from 'three';
-import { downloadClip, type DownloadFormat } from '../export/download';
+import { downloadClip, saveBlob, type DownloadFormat } from '../export/download';
 import type { GeneratedMotion, Motion } from '../generator/motion-generator';
 import type { Skeleton } from '../kinematics/skeleton';
 import { durationOf, poseAt } from '../player/interpolate';
 import type { CameraRig } from '../scene/camera-rig';
+import type { Retargeter } from '../retarget/retarget';
+import type { Character } from '../scene/load-character';
 import { PanelFigure, type FigureMode } from '../scene/figure';
 import { RootTrail } from '../scene/root-trail';
 
@@ -38,6 +40,7 @@ export class PanelView {
   private panels: Panel[] = [];
   private readonly numPoints: number;
   private figureMode: FigureMode = 'sticks';
+  private character: { character: Character; retargeter: Retargeter } | null = null;
 
   constructor(
     private readonly renderer: WebGLRenderer,
@@ -93,6 +96,7 @@ export class PanelView {
       el.append(label, status);
       this.overlay.append(el);
       const figure = new PanelFigure(this.skeleton, this.figureMode);
+      if (this.character) figure.setCharacter(this.character.character, this.character.retargeter);
       const trail = new RootTrail();
       figure.visible = trail.visible = false;
       this.scene.add(figure, trail);
@@ -108,6 +112,24 @@ export class PanelView {
     this.figureMode = mode;
     for (const p of this.panels) p.figure.setMode(mode);
     if (this.panels.length) this.renderer.compile(this.scene, this.rig.camera);
+  }
+
+  /** The user's character in every panel in place of the body (null: the body again). */
+  setCharacter(character: Character | null, retargeter: Retargeter | null): void {
+    this.character = character && retargeter ? { character, retargeter } : null;
+    for (const [i, p] of this.panels.entries()) {
+      p.figure.setCharacter(character, retargeter);
+      if (p.motion) this.setMotion(i, p.motion); // its download bar gains (or loses) the character button
+    }
+    if (this.panels.length) this.renderer.compile(this.scene, this.rig.camera);
+  }
+
+  /** Each panel's character bones as last drawn (by role) and the source pose points they were posed from. */
+  characterPoses(): ({ bones: Record<string, number[]>; source: number[] } | null)[] {
+    return this.panels.map((p) => {
+      const bones = p.motion && p.drawn ? p.figure.characterBones() : null;
+      return bones ? { bones, source: Array.from(p.pose.subarray(0, p.drawn * 3)) } : null;
+    });
   }
 
   /**
@@ -168,7 +190,27 @@ export class PanelView {
       });
       bar.append(b);
     }
+    if (this.character) bar.append(this.characterButton(this.character.character, motion, clip.name, status));
     return bar;
+  }
+
+  /** Saves the motion retargeted onto the user's character as a skinned .glb. */
+  private characterButton(character: Character, motion: Motion, name: string, status: HTMLElement): HTMLButtonElement {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.textContent = 'character .glb';
+    b.dataset['format'] = 'character-glb';
+    const file = `${name}-${character.name.replace(/\.[^.]+$/, '')}.glb`;
+    b.title = `Save this motion on ${character.name} as a skinned glTF binary (${file})`;
+    b.addEventListener('pointerdown', (e) => e.stopPropagation());
+    b.addEventListener('click', () => {
+      b.disabled = true;
+      import('../export/character-glb')
+        .then(async ({ characterToGlb }) => saveBlob(new Blob([await characterToGlb(character, this.skeleton, motion, name)], { type: 'model/gltf-binary' }), file))
+        .catch((err: unknown) => { status.textContent = `Download failed: ${err instanceof Error ? err.message : String(err)}`; })
+        .finally(() => { b.disabled = false; });
+    });
+    return b;
   }
 
   setFailed(index: number, message: string): void {
