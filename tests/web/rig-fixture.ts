@@ -118,7 +118,7 @@ export function buildTestRig(o: RigOptions): TestRig {
 }
 
 /** GLTFExporter's binary path reads its Blob with the browser's FileReader, which Node lacks. */
-function fileReaderForNode(): void {
+export function fileReaderForNode(): void {
   if ('FileReader' in globalThis) return;
   (globalThis as Record<string, unknown>)['FileReader'] = class {
     result: ArrayBuffer | null = null;
