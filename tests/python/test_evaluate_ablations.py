@@ -93,14 +93,55 @@ def test_without_published_values_the_report_says_so_and_names_the_rows_not_run(
     for name in ("temporal", "composition"):
         result["tables"][name] = [r for r in result["tables"][name] if not r["label"].startswith("Transformer")]
     result["config"].update(transformer_rows=False, gmm_attempts=3)
-    text = ablation_markdown(result)
+    text = ablation_markdown(result, {})
     for n in (4, 5, 6, 7):
         assert f"Paper Table {n} (HumanAct12, Cervantes et al., ECCV 2022, arXiv:2203.13694, appendix): " \
                "published values not quoted" in text
-    run = "PYTHONHASHSEED=0 python/.venv/bin/python -m inrmotion.evaluate.ablations"
+    run = "PYTHONHASHSEED=0 python/.venv/bin/inrmotion ablations"
     assert f"- Transformer, C60: not run at CPU size (`{run} --only temporal --transformer-rows`)." in text
     assert f"- Transformer, concat: not run at CPU size (`{run} --only composition --transformer-rows`)." in text
     assert f"`{run} --only gmm --gmm-attempts 100`" in text
     assert "| INR (paper, Transformer) | 0.088 | 0.973 | 6.881 | 2.569 |" in text
     full = ablation_markdown(_committed())  # the committed run has them all: nothing is listed as not run
     assert "not run at CPU size" not in full and "--transformer-rows --gmm-attempts 100" in full
+
+
+def test_the_report_quotes_every_published_row_with_its_interval():
+    """reports/ablations.md shows each of the appendix's Tables 4–7 beside ours: every published row, each value
+    with its 95% interval, and a trend sentence per table computed from both."""
+    from inrmotion.evaluate.paper_tables import ABLATIONS, TABLE_NUMBERS
+
+    text = (REPORTS / "ablations.md").read_text()
+    assert "published values not quoted" not in text
+    for name, rows in ABLATIONS.items():
+        number = TABLE_NUMBERS[name]
+        section = text[text.index(f"## Table {number}"):]
+        section = section[:section.index("\n## ", 1)]
+        assert len(rows) >= 4, name
+        for row in rows:
+            fid, acc = row["fid"], row["accuracy"]
+            assert (f"| {row['label']} — published (HumanAct12) | {fid[0]:.3f} ± {fid[1]:.3f} | "
+                    f"{acc[0]:.3f} ± {acc[1]:.3f} |") in section, (name, row["label"])
+        assert f"Paper Table {number} (HumanAct12, Cervantes et al., ECCV 2022, arXiv:2203.13694, appendix), " \
+               "against our trend:" in section
+
+
+APPENDIX = Path(__file__).resolve().parents[3] / "shared" / "paper" / "appendix.txt"
+
+
+@pytest.mark.skipif(not APPENDIX.is_file(), reason="the paper's appendix text is not beside this checkout")
+def test_the_published_values_are_the_appendix_tables():
+    """paper_tables.ABLATIONS holds Tables 4–7 as the appendix prints them, row by row, value and interval."""
+    import re
+
+    from inrmotion.evaluate.paper_tables import ABLATIONS, METRICS
+
+    text = APPENDIX.read_text()
+    printed = []  # every table row of the appendix: its (value, interval) pairs
+    for line in text.splitlines():
+        pairs = re.findall(r"\$([0-9.]+)\^\{\\pm\s*([0-9.]+)\}\$", line)
+        if len(pairs) >= 4:
+            printed.append([(float(v), float("0" + c)) for v, c in pairs])
+    ours = [[row[m] for m in METRICS if m in row] for name in ("logvar", "gmm", "temporal", "composition")
+            for row in ABLATIONS[name]]
+    assert ours == printed

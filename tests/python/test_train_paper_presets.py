@@ -30,9 +30,13 @@ from inrmotion.train.trainer import Trainer
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "training.md"
 HEADING = "## Paper presets: field by field"
-# Each row names where its value comes from: an appendix section, a file of the authors' code, or why the
-# field is no part of the recipe.
-SOURCE = re.compile(r"\b(A\.1|B\.1|B\.4)\b|§3|configs|models/|train/|data/|run setting|project option|unused")
+# Each row names where its value comes from: an appendix section, the authors' code (a file of it), or "our
+# choice" (a run setting or a project option the paper presets switch off).
+SOURCE = re.compile(r"^(A\.1|B\.[1-4])\b|^authors' code: (configs|models/|train/|data/)|^our choice|^unused")
+# The fields the appendix's ablations decide, and the section each must cite.
+APPENDIX_SECTION = {"model.logvar_init": "B.1", "temporal": "B.3", "frames": "B.3", "model.composition": "B.4",
+                    "model.beta_dim": "B.4", "model.alpha_dim": "B.4", "epochs": "A.1", "loss.kl": "A.1",
+                    "optim.decoder_lr": "A.1"}
 
 
 def _table() -> dict[str, tuple]:
@@ -66,7 +70,10 @@ def test_the_table_lists_every_config_field_with_a_source():
     table = _table()
     assert set(table) == set(_flat(TrainConfig())), "docs/training.md's paper-preset table and TrainConfig differ"
     for field, (_, _, source) in table.items():
-        assert SOURCE.search(source), f"{field}: source '{source}' cites no appendix section or code file"
+        assert SOURCE.search(source), f"{field}: source '{source}' cites no appendix section, authors' code file " \
+                                      "or 'our choice'"
+    for field, section in APPENDIX_SECTION.items():
+        assert table[field][2].startswith(section), f"{field}: the appendix decides it in {section}; cite it"
 
 
 @pytest.mark.parametrize("column, preset", [(0, "paper-mlp"), (1, "paper-transformer")])

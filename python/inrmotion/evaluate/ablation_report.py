@@ -23,20 +23,33 @@ PAPER_SETTINGS = ("The settings the paper adopts (its presets, appendix A.1/B.1)
                   "MLP — log σ² init 1, concat, R5; Transformer — log σ² init −10, add, C60; GMMs start from 15 "
                   "components with collapse detection (A.2). Our numbers are on a 6-action subset of the "
                   "embedded set and are comparable with the published ones in trend only, not in value.")
-RERUN = "PYTHONHASHSEED=0 python/.venv/bin/python -m inrmotion.evaluate.ablations"
+RERUN = "PYTHONHASHSEED=0 python/.venv/bin/inrmotion ablations"
+
+
+def _published(value) -> tuple[float, float | None] | None:
+    """A published value as (mean, ci95): paper_tables gives (mean, ci); a bare number has no interval."""
+    if value is None:
+        return None
+    return (float(value[0]), float(value[1])) if isinstance(value, (tuple, list)) else (float(value), None)
+
+
+def _published_cell(value) -> str:
+    v = _published(value)
+    if v is None:
+        return "–"
+    return f"{v[0]:.3f}" if v[1] is None else f"{v[0]:.3f} ± {v[1]:.3f}"
 
 
 def _published_rows(published: list[dict]) -> list[list[str]]:
     """The paper's rows in our table's columns (metrics it does not report, and our extra columns: –)."""
-    return [[f"{p['label']} — published (HumanAct12)"]
-            + [f"{p[m]:.3f}" if p.get(m) is not None else "–" for m, _ in COLS] + ["–", "–", "–"]
-            for p in published]
+    return [[f"{p['label']} — published (HumanAct12)"] + [_published_cell(p.get(m)) for m, _ in COLS]
+            + ["–", "–", "–"] for p in published]
 
 
 def _trend(ours: list[dict], published: list[dict]) -> list[str]:
     """Per decoder: is the paper's FID ordering of the settings both tables have also ours?"""
     lines = []
-    paper = {p["label"]: p["fid"] for p in published if p.get("fid") is not None}
+    paper = {p["label"]: _published(p["fid"])[0] for p in published if p.get("fid") is not None}
     mine = {r["label"]: r["rows"]["generated"]["fid"]["mean"] for r in ours}
     for arch in dict.fromkeys(label.split(",")[0] for label in paper):
         shared = [label for label in paper if label.split(",")[0] == arch and label in mine]
@@ -135,7 +148,7 @@ def ablation_markdown(result: dict, published: dict | None = None) -> str:
                      f" --gmm-attempts {cfg['gmm_attempts']}" if cfg.get("gmm_attempts", 3) != 3 else "",
                      f" --per-class {cfg['per_class']}" if cfg["per_class"] != 15 else ""])
     out = ["# Ablations (paper Tables 4–7) on a CPU-sized subset of the embedded dataset", "",
-           f"Produced by `python -m inrmotion.evaluate.ablations{flags}` in {result['seconds']:.0f} s. Data: "
+           f"Produced by `inrmotion ablations{flags}` in {result['seconds']:.0f} s. Data: "
            f"{result['dataset']['num_sequences']} sequences ({cfg['per_class']} per action of "
            f"{', '.join(cfg['actions'])}; fingerprint `{result['dataset']['fingerprint'][:12]}`). Recognizer "
            f"trained on this subset (training accuracy {result['recognizer_train_accuracy']:.3f}). Decoders: small "
