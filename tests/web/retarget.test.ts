@@ -160,3 +160,34 @@ describe('retargeting onto a rig with its own names, rest pose, axes and proport
     expect(worst).toBeLessThan(MAX_DEG);
   });
 });
+
+describe('a VRM character', () => {
+  it('is mapped by its VRMC_vrm humanoid table (whatever its bone names) and retargeted within 0.5°', async () => {
+    const { testRigVrm } = await import('./rig-fixture');
+    const { loadCharacter } = await import('../../web/src/scene/load-character');
+    const o: RigOptions = { names: 'cmu', pose: 'A', legScale: 1.15, seed: 13 };
+    const c = await loadCharacter([new File([await testRigVrm(o)], 'test-rig.vrm')]);
+    expect(c.rig.map.scheme).toBe('vrm');
+    expect(c.notice).toBeNull();
+    expect(c.rig.names[c.rig.roles.upperChest!]).toBe('Spine2'); // a CMU name the CMU table does not map
+    const rt = new Retargeter(c.rig, humanoid);
+    const bones: { quaternion: { copy(q: unknown): unknown }; position: Vector3 }[] = [];
+    c.template.traverse((b) => { if ((b as { isBone?: boolean }).isBone) bones.push(b as never); });
+    const names = [...humanoid.jointNames, ...humanoid.endSites.map((e) => e.name)];
+    let worst = 0;
+    for (const pts of randomPoses(humanoid, 20, 8)) {
+      rt.solve(pts, true);
+      bones.forEach((b, i) => b.quaternion.copy(rt.local[i]!));
+      bones[c.rig.roles.hips!]!.position.copy(rt.hipsPosition);
+      c.template.updateMatrixWorld(true);
+      const at = (role: string) => bones[c.rig.roles[role as 'hips']!] as unknown as { getWorldPosition(v: Vector3): Vector3 };
+      for (const [role, child, src] of [['leftUpperArm', 'leftLowerArm', ['left_shoulder', 'left_elbow']], ['rightLowerLeg', 'rightFoot', ['right_knee', 'right_ankle']], ['upperChest', 'neck', ['chest', 'neck']]] as const) {
+        const got = at(child).getWorldPosition(new Vector3()).sub(at(role).getWorldPosition(new Vector3()));
+        const [i, k] = [names.indexOf(src[0]), names.indexOf(src[1])];
+        const want = new Vector3(pts[k * 3]! - pts[i * 3]!, pts[k * 3 + 1]! - pts[i * 3 + 1]!, pts[k * 3 + 2]! - pts[i * 3 + 2]!);
+        worst = Math.max(worst, (got.angleTo(want) * 180) / Math.PI);
+      }
+    }
+    expect(worst).toBeLessThan(MAX_DEG);
+  });
+});

@@ -135,3 +135,45 @@ export async function testRigGlb(o: RigOptions): Promise<Uint8Array> {
   const { root } = buildTestRig(o);
   return new Uint8Array((await new GLTFExporter().parseAsync(root, { binary: true })) as ArrayBuffer);
 }
+
+/** Role (VRM's humanoid bone names) → the test rig's bone, by Mixamo's unprefixed name. */
+const VRM_BONES: Record<string, string> = {
+  hips: 'Hips', spine: 'Spine', chest: 'Spine1', upperChest: 'Spine2', neck: 'Neck', head: 'Head',
+  ...Object.fromEntries((['left', 'right'] as const).flatMap((s) => {
+    const S = s === 'left' ? 'Left' : 'Right';
+    return [[`${s}Shoulder`, `${S}Shoulder`], [`${s}UpperArm`, `${S}Arm`], [`${s}LowerArm`, `${S}ForeArm`], [`${s}Hand`, `${S}Hand`],
+      [`${s}UpperLeg`, `${S}UpLeg`], [`${s}LowerLeg`, `${S}Leg`], [`${s}Foot`, `${S}Foot`], [`${s}Toes`, `${S}ToeBase`]];
+  })),
+};
+
+/**
+ * The rig as a VRM 1.0 file: the .glb with a VRMC_vrm extension whose humanoid table names its bones — so the
+ * bone names themselves (CMU's, here) play no part in the mapping.
+ */
+export async function testRigVrm(o: RigOptions): Promise<Uint8Array> {
+  const glb = await testRigGlb(o);
+  const view = new DataView(glb.buffer, glb.byteOffset, glb.byteLength);
+  const jsonLength = view.getUint32(12, true);
+  const json = JSON.parse(new TextDecoder().decode(glb.subarray(20, 20 + jsonLength))) as { nodes: { name?: string }[]; extensionsUsed?: string[]; extensions?: Record<string, unknown> };
+  const bin = glb.subarray(20 + jsonLength);
+  const humanBones = Object.fromEntries(Object.entries(VRM_BONES).flatMap(([role, mixamo]) => {
+    const own = rename(mixamo, o.names);
+    const node = json.nodes.findIndex((n) => n.name === own);
+    return node >= 0 && !(o.omit ?? []).includes(own) ? [[role, { node }]] : [];
+  }));
+  json.extensionsUsed = [...(json.extensionsUsed ?? []), 'VRMC_vrm'];
+  json.extensions = { ...json.extensions, VRMC_vrm: { specVersion: '1.0', meta: { name: 'test rig', version: '1', authors: ['INR-Motion tests'], licenseUrl: 'https://vrm.dev/licenses/1.0/' }, humanoid: { humanBones } } };
+  let text = JSON.stringify(json);
+  while (text.length % 4) text += ' ';
+  const head = new TextEncoder().encode(text);
+  const out = new Uint8Array(20 + head.length + bin.length);
+  const w = new DataView(out.buffer);
+  w.setUint32(0, 0x46546c67, true);
+  w.setUint32(4, 2, true);
+  w.setUint32(8, out.length, true);
+  w.setUint32(12, head.length, true);
+  w.setUint32(16, 0x4e4f534a, true);
+  out.set(head, 20);
+  out.set(bin, 20 + head.length);
+  return out;
+}
