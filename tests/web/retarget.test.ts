@@ -166,7 +166,7 @@ describe('a VRM character', () => {
     const { testRigVrm } = await import('./rig-fixture');
     const { loadCharacter } = await import('../../web/src/scene/load-character');
     const o: RigOptions = { names: 'cmu', pose: 'A', legScale: 1.15, seed: 13 };
-    const c = await loadCharacter([new File([await testRigVrm(o)], 'test-rig.vrm')]);
+    const c = await loadCharacter([new File([(await testRigVrm(o)) as Uint8Array<ArrayBuffer>], 'test-rig.vrm')]);
     expect(c.rig.map.scheme).toBe('vrm');
     expect(c.notice).toBeNull();
     expect(c.rig.names[c.rig.roles.upperChest!]).toBe('Spine2'); // a CMU name the CMU table does not map
