@@ -47,10 +47,11 @@ def test_manifest_lists_every_file_with_size_and_checksum(exported):
     runs, out, manifest = exported
     on_disk = _snapshot(out)
     listed = ["skeleton.json", "real_samples.json"] + [d["onnx"]["file"] for d in manifest["decoders"]] + \
-        [g["file"] for d in manifest["decoders"] for g in d["gmm"].values()]
+        [g["file"] for d in manifest["decoders"] for g in d["gmm"].values()] + \
+        [d["latent_map"]["file"] for d in manifest["decoders"]]
     assert sorted(listed + ["manifest.json"]) == sorted(on_disk)
     entries = [manifest["skeleton"], manifest["real_samples"]] + [d["onnx"] for d in manifest["decoders"]] + \
-        [g for d in manifest["decoders"] for g in d["gmm"].values()]
+        [g for d in manifest["decoders"] for g in d["gmm"].values()] + [d["latent_map"] for d in manifest["decoders"]]
     for e in entries:
         assert e["bytes"] == (out / e["file"]).stat().st_size and e["sha256"] == on_disk[e["file"]]
     # strict JSON (the browser's JSON.parse rejects NaN): the run's NaN reconstruction became null

@@ -9,7 +9,7 @@ import { modelJson } from './helpers';
 
 const manifest = modelJson<Manifest>('manifest.json');
 const base: AppState = defaultState({ actions: manifest.actions, decoders: manifest.decoders.map((d) => d.id) });
-const lengths = (s: AppState) => comparePanels(s, manifest).map((p) => (p.kind === 'generated' ? p.request.length : p.length));
+const lengths = (s: AppState) => comparePanels(s, manifest).map((p) => (p.kind === 'generated' ? p.request.length : p.kind === 'real' ? p.length : 0));
 
 describe('view presets on the shipped manifest', () => {
   it('Fig. 4: 40, 60, 120 frames, each clamped to the action range', () => {

@@ -70,8 +70,8 @@ describe('URL state', () => {
     const notice = (q: string) => resolveState(q, cat).notices[0];
     expect(notice('?action=moonwalk')).toBe('Unknown action "moonwalk" in the URL; showing "walk" instead (available: walk, cartwheel).');
     expect(notice('?decoder=lstm')).toBe('Unknown decoder "lstm" in the URL; using "mlp" (available: mlp, transformer).');
-    expect(notice('?view=grid')).toBe('Unknown view "grid" in the URL; showing "single" (available: single, compare, gallery).');
-    expect(notice('?preset=fig9')).toBe('Unknown compare preset "fig9"; using "fig4" (available: fig4, decoders, seeds, real, actor).');
+    expect(notice('?view=grid')).toBe('Unknown view "grid" in the URL; showing "single" (available: single, compare, gallery, map, sequence).');
+    expect(notice('?preset=fig9')).toBe('Unknown compare preset "fig9"; using "fig4" (available: fig4, decoders, seeds, real, actor, blend).');
   });
 
   it('a whole number is digits only (surrounding spaces allowed), for lengths and panels', () => {

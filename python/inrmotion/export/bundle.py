@@ -16,6 +16,7 @@ import numpy as np
 
 from inrmotion.errors import UserError
 from inrmotion.export.files import file_entry, finite_json, staged_folder, write_json
+from inrmotion.export.latent_map import latent_map_dict
 from inrmotion.export.onnx_export import check_parity, export_decoder
 from inrmotion.export.real_samples import real_samples_dict
 from inrmotion.generative.fit import action_file_name, decoder_id
@@ -120,6 +121,8 @@ def export_model(run_paths, out: Path, cfg: ExportConfig = ExportConfig(), log=p
                                            "components": sum(len(iv["weights"]) for iv in gmm.intervals),
                                            "min_length": min(s for s, _ in gmm.spans),
                                            "max_length": max(e for _, e in gmm.spans)}
+            map_rel = f"{rid}/latent_map.json"  # the latent map: PCA of the training codes (docs/sampling.md §7)
+            write_json(tmp / map_rel, latent_map_dict(run, {g.action: g for _, g in gmms[rid]}))
             decoders.append({
                 "id": rid, "label": {"mlp": "MLP", "transformer": "Transformer"}.get(rid, rid),
                 "architecture": run.config.model.architecture, "composition": run.composition,
@@ -127,7 +130,7 @@ def export_model(run_paths, out: Path, cfg: ExportConfig = ExportConfig(), log=p
                 "num_joints": dataset.skeleton.num_joints, "output_dim": 3 + 6 * dataset.skeleton.num_joints,
                 "onnx": {**file_entry(tmp, onnx_rel), "opset": opset, "inputs": ["code", "t"], "outputs": ["motion"],
                          "parity_max_abs": {str(n): d for n, d in parity.items()}},
-                "gmm": gmm_entries, "training": _training_entry(run)})
+                "gmm": gmm_entries, "latent_map": file_entry(tmp, map_rel), "training": _training_entry(run)})
         if actor is not None:
             decoders.append(write_actor_decoder(tmp, actor, actions, _training_entry(actor), log))
         ranges = {}

@@ -30,6 +30,7 @@ import { ViewRecorder } from './record-view';
 import { VideoControls } from '../ui/video-controls';
 import { CharacterControls } from '../ui/character-controls';
 import type { Probe } from './probe';
+import { Explore } from './explore';
 
 const DEBOUNCE_MS = 120;
 
@@ -46,6 +47,7 @@ export class App {
   private readonly probe: Probe;
   private readonly brokenDecoders = new Set<string>();
   private readonly brokenGmms = new Set<string>();
+  private readonly explore: Explore;
   private layoutKey = '';
   private round = 0;
   private timer: ReturnType<typeof setTimeout> | undefined;
@@ -78,6 +80,7 @@ export class App {
     this.recorder = new ViewRecorder(renderer, this.view, () => generator.model.fps);
     new VideoControls((repeats, signal, onProgress) => this.record(repeats, signal, onProgress));
     this.characterControls = new CharacterControls((files) => void this.loadCharacter(files), () => this.setCharacter(null));
+    this.explore = new Explore(generator, notices, (c, o) => this.update(c, o?.debounce ?? false));
     this.controls = new Controls(this.manifest.actions, this.manifest.decoders, generator.model.fps, (c, o) => this.update(c, o?.debounce ?? false), Boolean(this.manifest.real_samples));
     this.playback = new PlaybackBar(this.clock);
     this.clock.fps = generator.model.fps;
@@ -98,7 +101,9 @@ export class App {
       figureBounds: () => this.view.figureBounds(),
       characterPoses: () => this.view.characterPoses(),
     });
+    this.probe.explore = this.explore.probe;
     this.controls.render(this.state, this.availability());
+    this.explore.render(this.state);
     this.writeUrl();
     startLoop((dt) => this.frame(dt), this.stats);
     this.regenerateNow();
@@ -136,8 +141,10 @@ export class App {
 
   /** A state change from the controls; regenerates at once or after a short pause (sliders, typing). */
   private update(change: Partial<AppState>, debounce: boolean): void {
+    change = this.explore.adjust(this.state, change);
     this.state = { ...this.state, ...change };
     this.controls.render(this.state, this.availability());
+    this.explore.render(this.state);
     this.writeUrl();
     if (change.figure) {
       this.view.setFigure(change.figure);
@@ -182,9 +189,11 @@ export class App {
   private specOf(req: PanelRequest): PanelSpec {
     const label = (name: string) => this.manifest.actions.find((a) => a.name === name)?.label ?? name;
     if (req.kind === 'real') return { kind: 'real', title: label(req.action), details: 'real training sequence' };
+    const decoderLabel = (id: string) => this.manifest.decoders.find((d) => d.id === id)?.label ?? id;
+    if (req.kind === 'sequence') return { kind: 'generated', title: req.segments.map((s) => label(s.action)).join(' → '), details: `${req.segments.map((s) => s.length).join(' + ')} frames · ${decoderLabel(req.decoder)}` };
     const r = req.request;
-    const dec = this.manifest.decoders.find((d) => d.id === r.decoder)?.label ?? r.decoder;
-    return { kind: 'generated', title: label(r.action), details: `${r.length} frames · ${dec} · seed ${r.seed}` };
+    const dec = decoderLabel(r.decoder);
+    return { kind: 'generated', title: label(r.action), details: this.explore.describe(r) ?? `${r.length} frames · ${dec} · seed ${r.seed}` };
   }
 
   /** `live`: a length-slider round, which keeps the clock's time instead of starting the motions over. */
@@ -196,7 +205,7 @@ export class App {
     const key = `${state.view}|${specs.map((s) => s.kind).join(',')}`;
     if (key !== this.layoutKey) {
       this.layoutKey = key;
-      this.view.layout(state.view, specs, state.view === 'gallery' ? (i) => this.openFromGallery(i) : undefined);
+      this.view.layout(state.view === 'compare' || state.view === 'gallery' ? state.view : 'single', specs, state.view === 'gallery' ? (i) => this.openFromGallery(i) : undefined);
     }
     this.generator.prefetch(requests.flatMap((r) => (r.kind === 'generated' ? [r.request] : [])));
     const perf = byId('perf');
@@ -224,6 +233,7 @@ export class App {
           spec.details = `${motion.frames} frames · real · ${describeSource((motion as Motion & { source: string }).source)}`;
         }
         this.view.setLabel(i, spec);
+        await this.explore.afterPanel(i, motion, () => round === this.round);
         const J = this.generator.model.skeleton.numJoints;
         probes.push({ ...spec, frames: motion.frames, fps: motion.fps, firstFrame: Array.from(motion.joints.subarray(0, J * 3)) });
       } catch (err) {
@@ -240,6 +250,8 @@ export class App {
     if (round !== this.round) return;
     perf.dataset['busy'] = 'false';
     if (lastGenerated) this.showPerf(lastGenerated);
+    await this.explore.afterRound(state, lastGenerated);
+    if (round !== this.round) return;
     this.probe.panels = probes;
     this.probe.generations++;
     if (!this.probe.ready && probes.some((p) => p.frames > 0)) {
@@ -251,6 +263,9 @@ export class App {
 
   private produce(req: PanelRequest): Promise<(Motion & object) | null> {
     if (req.kind === 'real') return this.generator.realMotion(req.action, req.length);
+    const explored = this.explore.produce(req);
+    if (explored) return explored;
+    if (req.kind !== 'generated') throw new Error(`no producer for a ${req.kind} panel`);
     return this.generator.generate(req.request);
   }
 

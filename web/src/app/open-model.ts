@@ -1,7 +1,7 @@
 /**
  * Opening a model folder from disk: the picked files → a FilesSource → the same checks as a shipped folder
  * (manifest and skeleton schemas, then every listed file's size and sha256, every GMM's and the real samples'
- * schema) → kept in IndexedDB → the page reloads into it with `?model=disk:NAME`. A broken folder leaves the
+ * schema, the latent maps) → kept in IndexedDB → the page reloads into it with `?model=disk:NAME`. A broken folder leaves the
  * current model playing and the error panel naming the file.
  */
 import { ArtifactError } from '../manifest/errors';
@@ -19,6 +19,7 @@ export async function checkEveryFile(folder: ModelFolder): Promise<void> {
     for (const a of m.actions) await (d.prior ? folder.actorBias(d.id, a.name) : folder.gmm(d.id, a.name));
   }
   await folder.realSamples();
+  for (const d of m.decoders) await folder.latentMap(d.id); // null where the folder has none (older exports)
 }
 
 /** Resolves to the URL to load, or throws the error to report. */

@@ -36,6 +36,8 @@ export interface Probe {
   figureBounds: () => ({ x: number; y: number; w: number; h: number } | null)[];
   /** Each panel's user character as drawn: its mapped bones' world positions by role, and the source pose points. */
   characterPoses: () => ({ bones: Record<string, number[]>; source: number[] } | null)[];
+  /** The latent map, blends and sequences (app/explore.ts): what they show, for the e2e specs. */
+  explore?: import('./explore').ExploreProbe;
   /** ms from the app's start to the first motion on screen. */
   loadMs: number | null;
   /** performance.now() (ms since navigation start) at the first animation frame that drew a motion. */

@@ -14,12 +14,16 @@ import { MAX_COORD_M } from '../manifest/schema';
 import { sampleActorCode } from '../sampler/actor-prior';
 import { sampleCode } from '../sampler/sample';
 import type { CodeSample } from '../sampler/sample';
+import { steerSample } from './code-steer';
+import type { CodeSteer } from './code-steer';
 
 export interface GenerateRequest {
   action: string;
   length: number;
   seed: number;
   decoder: string;
+  /** A code other than the plain draw (latent-map point, training sequence, blend): generator/code-steer.ts. */
+  steer?: CodeSteer;
 }
 
 export interface Motion {
@@ -39,6 +43,8 @@ export interface GeneratedMotion extends Motion {
   clamped: boolean;
   interval: number;
   component: number;
+  /** The sequence code β that was decoded (binary64, before the float32 code). */
+  beta: Float64Array;
   sampleMs: number;
   inferenceMs: number;
   totalMs: number;
@@ -116,7 +122,8 @@ export class MotionGenerator {
     }
     const gmm = await this.model.gmm(request.decoder, request.action);
     const s0 = performance.now();
-    const sample = sampleCode(gmm, request.length, request.seed);
+    let sample = sampleCode(gmm, request.length, request.seed);
+    if (request.steer) sample = await steerSample(this.model, request.decoder, request.action, sample, request.steer);
     return { sample, sampleMs: performance.now() - s0 };
   }
 
@@ -138,6 +145,7 @@ export class MotionGenerator {
       clamped: sample.clamped,
       interval: sample.interval,
       component: sample.component,
+      beta: sample.beta,
       motion,
       frames: poses.frames,
       fps: this.model.fps,

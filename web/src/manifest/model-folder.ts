@@ -5,12 +5,14 @@
 import type { z } from 'zod';
 import { decodeField } from './binary';
 import { ArtifactError, describeIssues } from './errors';
-import { MAX_COORD_M, actorPriorSchema, gmmSchema, manifestSchema, realSamplesSchema, skeletonSchema } from './schema';
+import { MAX_COORD_M, actorPriorSchema, gmmSchema, latentMapSchema, manifestSchema, realSamplesSchema, skeletonSchema } from './schema';
 import type { DecoderInfo, FileRef, Manifest } from './schema';
 import type { FileSource } from './source';
 import { sha256Hex } from './sha256';
 import { decodeGmm } from '../sampler/gmm';
 import type { ActionGmm } from '../sampler/gmm';
+import { decodeLatentMap } from '../sampler/latent-map';
+import type { ActionMap } from '../sampler/latent-map';
 import { buildSkeleton } from '../kinematics/skeleton';
 import type { Skeleton } from '../kinematics/skeleton';
 
@@ -39,6 +41,7 @@ export class ModelFolder {
   private readonly gmms = new Map<string, Promise<ActionGmm>>();
   private readonly priors = new Map<string, Promise<Map<string, Float32Array>>>();
   private real: Promise<RealSample[]> | null = null;
+  private readonly maps = new Map<string, Promise<Map<string, ActionMap>>>();
 
   private constructor(
     readonly source: FileSource,
@@ -122,6 +125,24 @@ export class ModelFolder {
     const file = parseJson(await readVerified(this.source, d.prior), actorPriorSchema, name);
     if (file.dim !== d.code_dim) throw new ArtifactError(name, `dim is ${file.dim}, decoder "${decoderId}" has code_dim ${d.code_dim}`);
     return new Map(Object.entries(file.bias).map(([a, b]) => [a, Float32Array.from(b)]));
+  }
+
+  /**
+   * The decoder's latent map (docs/sampling.md §7), loaded and checked once; null when the folder lists none
+   * (exported before maps, or an ACTOR decoder) — the map then says it is not available for this folder.
+   */
+  async latentMap(decoderId: string): Promise<Map<string, ActionMap> | null> {
+    const d = this.decoder(decoderId);
+    const ref = d.latent_map;
+    if (!ref) return null;
+    let p = this.maps.get(decoderId);
+    if (!p) {
+      const name = this.describe(ref);
+      p = readVerified(this.source, ref).then((bytes) => decodeLatentMap(parseJson(bytes, latentMapSchema, name), name, d.beta_dim));
+      p.catch(() => this.maps.delete(decoderId));
+      this.maps.set(decoderId, p);
+    }
+    return p;
   }
 
   /** The shipped real training sequences ([] when the folder has none). */

@@ -50,6 +50,8 @@ export const decoderSchema = z.object({
   gmm: z.record(z.string(), fileRefSchema),
   /** The ACTOR baseline (docs/artifacts.md, "ACTOR decoder"): codes from N(0, I) + an action bias, no GMMs. */
   prior: fileRefSchema.extend({ kind: z.literal('standard_normal_plus_bias') }).optional(),
+  /** The latent map (docs/sampling.md §7): absent in folders exported before it, and for ACTOR. */
+  latent_map: fileRefSchema.optional(),
   training: z.record(z.string(), z.unknown()).optional(),
 });
 
@@ -241,3 +243,31 @@ export const realSamplesSchema = z.object({
   samples: z.array(z.object({ action: z.string(), length: frames, source: z.string().default(''), joints: base64 }).loose()),
 });
 export type RealSamplesFile = z.infer<typeof realSamplesSchema>;
+
+/** <decoder>/latent_map.json (docs/sampling.md §7): per action, a PCA of the training sequence codes. */
+export const latentMapSchema = z.object({
+  format_version: z.literal(1),
+  projection: z.literal('pca'),
+  beta_dim: posInt,
+  actions: z.record(
+    z.string(),
+    z
+      .object({
+        count: posInt,
+        mean: base64,
+        axes: base64,
+        explained: z.array(z.number().min(0).max(1)).length(2),
+        plausibility_reference: z.number().positive(),
+        plausibility_seeds: posInt,
+        codes: base64,
+        lengths: z.array(frames),
+        sources: z.array(z.string()),
+      })
+      .loose()
+      .superRefine((a, ctx) => {
+        if (a.lengths.length !== a.count) ctx.addIssue({ code: 'custom', path: ['lengths'], message: `has ${a.lengths.length} entries, count is ${a.count}` });
+        if (a.sources.length !== a.count) ctx.addIssue({ code: 'custom', path: ['sources'], message: `has ${a.sources.length} entries, count is ${a.count}` });
+      }),
+  ),
+}).loose();
+export type LatentMapFile = z.infer<typeof latentMapSchema>;

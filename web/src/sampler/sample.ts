@@ -121,6 +121,12 @@ export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number
     }
   }
 
+  return { length, clamped: length !== rounded, interval, component, u, weights, epsilon: eps, beta, code: composeCode(gmm, beta) };
+}
+
+/** §4 step 5: the motion code of β with the action's mean action code α, as the decoder's float32 input. */
+export function composeCode(gmm: ActionGmm, beta: ArrayLike<number>): Float32Array {
+  const D = gmm.betaDim;
   const alpha = gmm.alphaMean;
   let code: Float32Array;
   if (gmm.composition === 'concat') {
@@ -131,5 +137,5 @@ export function sampleCode(gmm: ActionGmm, requestedLength: number, seed: number
     code = new Float32Array(D);
     for (let i = 0; i < D; i++) code[i] = beta[i]! + alpha[i]!;
   }
-  return { length, clamped: length !== rounded, interval, component, u, weights, epsilon: eps, beta, code };
+  return code;
 }

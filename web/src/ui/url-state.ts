@@ -3,9 +3,9 @@
  * Parsing never fails: anything invalid is corrected to a valid value and reported as a notice.
  */
 
-export const VIEWS = ['single', 'compare', 'gallery'] as const;
+export const VIEWS = ['single', 'compare', 'gallery', 'map', 'sequence'] as const;
 export type View = (typeof VIEWS)[number];
-export const PRESETS = ['fig4', 'decoders', 'seeds', 'real', 'actor'] as const;
+export const PRESETS = ['fig4', 'decoders', 'seeds', 'real', 'actor', 'blend'] as const;
 export type Preset = (typeof PRESETS)[number];
 export const FIGURES = ['body', 'sticks', 'both'] as const;
 export type Figure = (typeof FIGURES)[number];
@@ -14,8 +14,11 @@ export const DEFAULT_FIGURE: Figure = 'body';
 export const MAX_SEED = 0xffffffff;
 export const MIN_PANELS = 2;
 export const MAX_PANELS = 6;
+import { resolveExplore, serialiseExplore } from './explore-state';
+import type { ExploreState } from './explore-state';
 
-export interface AppState {
+/** The explore keys (latent map, blend, sequence) are explore-state.ts's. */
+export interface AppState extends Partial<ExploreState> {
   action: string;
   length: number;
   seed: number;
@@ -120,6 +123,7 @@ export function resolveState(search: string, cat: Catalogue): Resolved {
     if ((FIGURES as readonly string[]).includes(figure)) state.figure = figure as Figure;
     else notices.push(`Unknown figure "${figure}" in the URL; drawing "${state.figure}" (available: ${FIGURES.join(', ')}).`);
   }
+  Object.assign(state, resolveExplore(search, cat, notices));
   return { state, notices };
 }
 
@@ -137,5 +141,6 @@ export function serialiseState(state: AppState): string {
     if (state.preset === 'seeds') q.set('panels', String(state.panels));
   }
   if (state.figure !== DEFAULT_FIGURE) q.set('figure', state.figure);
+  serialiseExplore(q, state.view, state, state.preset);
   return q.toString();
 }
