@@ -158,7 +158,10 @@ export class Explore {
   async afterPanel(index: number, motion: Motion | null, round: () => boolean): Promise<void> {
     if (index === 0) this.probe.panels = [];
     const g = motion && 'motion' in motion ? (motion as GeneratedMotion) : null;
-    const placed = g && g.beta.length ? await placeCode(this.generator.model, g.request.decoder, g.request.action, g.beta).catch(() => null) : null;
+    // The plausibility is shown for blends and on the map only: no map file is loaded for other views.
+    const s = this.state;
+    const wanted = s.view === 'map' || (s.view === 'single' && s.blend) || (s.view === 'compare' && s.preset === 'blend');
+    const placed = wanted && g && g.beta.length ? await placeCode(this.generator.model, g.request.decoder, g.request.action, g.beta).catch(() => null) : null;
     if (!round()) return;
     this.probe.panels[index] = { digest: g ? digest(g.motion) : '', plausibility: placed?.plausibility ?? null };
     if ('segments' in (motion ?? {})) {
@@ -194,8 +197,7 @@ export class Explore {
         this.map.show(picture, label);
         Object.assign(p, { state: 'ready', points: picture.points.length, notice: '' });
         if (state.real !== null && state.real !== undefined && state.real >= picture.points.length) {
-          this.notices.show(`"${state.action}" has ${picture.points.length} training sequences (0–${picture.points.length - 1}); sequence ${state.real} does not exist, showing the plain draw.`);
-          this.update({ real: null });
+          this.update({ real: null }); // produce() said why and played the plain draw
           return;
         }
       }

@@ -50,6 +50,8 @@ export async function steerSample(model: ModelFolder, decoder: string, action: s
     const map = await actionMap(model, decoder, action);
     if (steer.kind === 'point') beta = liftPoint(map, steer.point, drawn.beta);
     else {
+      const n = map.lengths.length;
+      if (!(Number.isInteger(steer.index) && steer.index >= 0 && steer.index < n)) throw new MapUnavailableError(`"${action}" has ${n} training sequences (0–${n - 1}); sequence ${steer.index} does not exist.`);
       beta = sequenceCode(map, steer.index);
       length = map.lengths[steer.index]!;
     }
