@@ -31,6 +31,7 @@ vitest_run() {  # the JSON reporter's "report written" line would follow vitest'
 }
 run_suite vitest vitest_run
 run_suite typecheck npx tsc --noEmit -p tsconfig.json
+run_suite ruff python/.venv/bin/ruff check python/  # python/ruff.toml: zero findings
 # The config's reporter (line on CI, list elsewhere) plus a JSON report for the summary.
 export PLAYWRIGHT_JSON_OUTPUT_NAME="$REPORTS/playwright.json"
 run_suite playwright npx playwright test --reporter="$([ -n "${CI:-}" ] && echo line || echo list),json"
@@ -38,7 +39,7 @@ run_suite playwright npx playwright test --reporter="$([ -n "${CI:-}" ] && echo 
 echo
 suites=()
 for r in "${results[@]}"; do
-  case "$r" in typecheck=*) suites+=("$r") ;; *) suites+=("${r%%=*}") ;; esac
+  case "$r" in typecheck=*|ruff=*) suites+=("$r") ;; *) suites+=("${r%%=*}") ;; esac
 done
 python/.venv/bin/python scripts/test_summary.py "$REPORTS" "${suites[@]}" || echo "(the summary could not be printed)"
 echo

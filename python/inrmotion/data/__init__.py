@@ -7,9 +7,13 @@ from __future__ import annotations
 
 import copy
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from inrmotion.errors import UserError
 from inrmotion.lazy import lazy_getattr  # stdlib only
+
+if TYPE_CHECKING:  # the annotation only; the module loads lazily (_LAZY)
+    from inrmotion.data.dataset import MotionDataset
 
 _LAZY = {"MotionDataset": "inrmotion.data.dataset", "MotionSequence": "inrmotion.data.dataset",
          "Skeleton": "inrmotion.data.skeleton", "deepmimic_skeleton": "inrmotion.data.skeleton"}

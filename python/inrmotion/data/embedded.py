@@ -149,7 +149,7 @@ def build_deepmimic_dataset(seed: int = 0, clip_dir=None, per_class: int = PER_C
     raw = {f: ClipSampler(s.clip, loop=False) for f, s in samplers.items()}
     sequences: list[MotionSequence] = []
     real_count = 0
-    for label, (action, views) in enumerate(class_view_map.items()):
+    for label, views in enumerate(class_view_map.values()):
         rng = np.random.default_rng([int(seed), label])
         real_files = [f for f, m in views if not m]
         for k in range(per_class):

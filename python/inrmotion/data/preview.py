@@ -59,7 +59,7 @@ def _bones(ds: MotionDataset):
     sk = ds.skeleton
     bones = [(sk.parents[j], j) for j in range(1, sk.num_joints)]
     colour = []
-    for p, j in bones:
+    for _, j in bones:
         n = sk.joint_names[j]
         colour.append("tab:red" if "right" in n else "tab:blue" if "left" in n else "0.2")
     return bones, colour
@@ -108,7 +108,7 @@ def contact_sheet(ds: MotionDataset, out, poses: int = 6, per_class: int = 1, se
         for c, t in enumerate(frames):
             # Side view: z (the heading) is drawn to the right, each pose centred on its own root.
             shift = np.array([c * gap - P[t, 0, 2], 0.0])
-            yz = lambda x: x[..., [2, 1]] + shift  # noqa: E731
+            yz = lambda x: x[..., [2, 1]] + shift  # noqa: E731, B023 (called only in this iteration)
             segments += [yz(P[t, [p, j]]) for p, j in bones]
             cols += colours
             segments += [yz(np.stack([P[t, e["parent"]], E[t, k]])) for k, e in enumerate(sk.end_sites)]

@@ -69,7 +69,7 @@ def load_run_gmms(run_path, action_names: list[str], labels: np.ndarray) -> dict
 
 
 def check_gmms(gmms: dict, run) -> None:
-    for a, g in gmms.items():
+    for g in gmms.values():
         if g.beta_dim != run.beta_dim or g.alpha_dim != run.alpha_dim or g.composition != run.composition:
             raise UserError(f"{g.source}: GMM has beta/alpha dims {g.beta_dim}/{g.alpha_dim} and composition "
                             f"'{g.composition}', the run has {run.beta_dim}/{run.alpha_dim} '{run.composition}'; "

@@ -95,9 +95,9 @@ class Recognizer:
         feats, logits = [], []
         with torch_threads(1):
             for s in range(0, len(x), batch):
-                f, l = self.model(torch.as_tensor(x[s:s + batch], dtype=torch.float32))
+                f, logit = self.model(torch.as_tensor(x[s:s + batch], dtype=torch.float32))
                 feats.append(f.double().numpy())
-                logits.append(l.double().numpy())
+                logits.append(logit.double().numpy())
         return np.concatenate(feats), np.concatenate(logits)
 
     def check_dataset(self, dataset, where: str = "recognizer", run_path=None) -> list[str]:

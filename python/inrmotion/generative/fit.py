@@ -11,7 +11,6 @@ its representations, sampled conditionally on the requested length (docs/samplin
 
 from __future__ import annotations
 
-import json
 import re
 import time
 from dataclasses import asdict, dataclass, field, replace

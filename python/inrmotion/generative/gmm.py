@@ -21,8 +21,12 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only; sklearn itself loads on first use (below)
+    from sklearn.mixture import GaussianMixture
 
 # sklearn is imported on first use, not here: `inrmotion fit --help` reads this module's GMMConfig defaults
 # and must stay fast. GaussianMixture stays a module attribute (tests substitute a recording subclass).
