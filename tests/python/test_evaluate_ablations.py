@@ -145,3 +145,12 @@ def test_the_published_values_are_the_appendix_tables():
     ours = [[row[m] for m in METRICS if m in row] for name in ("logvar", "gmm", "temporal", "composition")
             for row in ABLATIONS[name]]
     assert ours == printed
+
+
+def test_the_main_comparison_is_typed_once():
+    """The README's HumanAct12 context table (report.PAPER_HUMANACT12) shows paper_tables.MAIN_COMPARISON: while
+    report.py still carries its own copy, the two may not differ."""
+    from inrmotion.evaluate.paper_tables import MAIN_COMPARISON
+    from inrmotion.evaluate.report import PAPER_HUMANACT12
+
+    assert [tuple(r) for r in PAPER_HUMANACT12] == [tuple(r) for r in MAIN_COMPARISON]

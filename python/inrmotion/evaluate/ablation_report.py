@@ -83,8 +83,7 @@ def _main_comparison() -> list[str]:
 
     return [f"## The paper's main comparison (HumanAct12, published: {CITATION})", "",
             "Action2Motion recognizer, 60 frames:", "",
-            table(["", "FID ↓", "Acc ↑", "Div →", "MM →"], [[row[0]] + [f"{v:g}" for v in row[1:]]
-                                                           for row in MAIN_COMPARISON]),
+            table(["", "FID ↓", "Acc ↑", "Div →", "MM →"], [list(row) for row in MAIN_COMPARISON]),
             "", PAPER_SETTINGS, ""]
 
 

@@ -65,10 +65,11 @@ ABLATIONS: dict[str, list[dict]] = {
 NOT_QUOTED = "the paper's appendix gives no values for this table"
 
 # The main comparison on HumanAct12 (Action2Motion recognizer, 60 frames), as published and as the project's
-# specification quotes it: (row, FID, accuracy, diversity, multimodality). evaluate/report.py's PAPER_HUMANACT12
-# (the README's context table) types the same numbers as text once more: it should read them from here.
+# specification quotes it, digits as printed: (row, FID, accuracy, diversity, multimodality).
+# evaluate/report.py's PAPER_HUMANACT12 (the README's context table) still types the same strings once more; it
+# should become `from inrmotion.evaluate.paper_tables import MAIN_COMPARISON as PAPER_HUMANACT12`.
 MAIN_COMPARISON = [
-    ("Real data", 0.020, 0.997, 6.85, 2.45),
-    ("ACTOR", 0.12, 0.955, 6.84, 2.53),
-    ("INR (paper, Transformer)", 0.088, 0.973, 6.881, 2.569),
+    ("Real data", "0.020", "0.997", "6.85", "2.45"),
+    ("ACTOR", "0.12", "0.955", "6.84", "2.53"),
+    ("INR (paper, Transformer)", "0.088", "0.973", "6.881", "2.569"),
 ]
