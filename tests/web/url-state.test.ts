@@ -14,10 +14,10 @@ const cat: Catalogue = {
 describe('URL state', () => {
   it('round-trips every valid state', () => {
     const states: AppState[] = [
-      { action: 'walk', length: 60, seed: 3, decoder: 'mlp', view: 'single', preset: 'fig4', panels: 4, figure: 'body' },
-      { action: 'cartwheel', length: 90, seed: 4294967295, decoder: 'transformer', view: 'compare', preset: 'seeds', panels: 6, figure: 'sticks' },
-      { action: 'walk', length: 32, seed: 0, decoder: 'transformer', view: 'compare', preset: 'real', panels: 4, figure: 'both' },
-      { action: 'cartwheel', length: 40, seed: 17, decoder: 'mlp', view: 'gallery', preset: 'fig4', panels: 4, figure: 'sticks' },
+      { action: 'walk', length: 60, seed: 3, decoder: 'mlp', view: 'single', preset: 'fig4', panels: 4, figure: 'body', feet: 'clean' },
+      { action: 'cartwheel', length: 90, seed: 4294967295, decoder: 'transformer', view: 'compare', preset: 'seeds', panels: 6, figure: 'sticks', feet: 'raw' },
+      { action: 'walk', length: 32, seed: 0, decoder: 'transformer', view: 'compare', preset: 'real', panels: 4, figure: 'both', feet: 'clean' },
+      { action: 'cartwheel', length: 40, seed: 17, decoder: 'mlp', view: 'gallery', preset: 'fig4', panels: 4, figure: 'sticks', feet: 'raw' },
     ];
     for (const s of states) {
       const { state, notices } = resolveState(`?${serialiseState(s)}`, cat);
@@ -88,10 +88,20 @@ describe('URL state', () => {
   });
 
   it('a link carries the preset only in the compare view, and panels only for the seeds preset', () => {
-    const base: AppState = { action: 'walk', length: 60, seed: 3, decoder: 'mlp', view: 'single', preset: 'seeds', panels: 5, figure: 'body' };
+    const base: AppState = { action: 'walk', length: 60, seed: 3, decoder: 'mlp', view: 'single', preset: 'seeds', panels: 5, figure: 'body', feet: 'clean' };
     expect(serialiseState(base)).toBe('action=walk&length=60&seed=3&decoder=mlp&view=single');
     expect(serialiseState({ ...base, view: 'compare', preset: 'real' })).toBe('action=walk&length=60&seed=3&decoder=mlp&view=compare&preset=real');
     expect(serialiseState({ ...base, view: 'compare' })).toBe('action=walk&length=60&seed=3&decoder=mlp&view=compare&preset=seeds&panels=5');
+  });
+
+  it('feet=clean|raw: parsed, written only when not the default (clean), anything else corrected with a notice', () => {
+    expect(defaultState(cat).feet).toBe('clean');
+    expect(resolveState('?feet=raw', cat)).toEqual({ state: { ...defaultState(cat), feet: 'raw' }, notices: [] });
+    expect(serialiseState(defaultState(cat))).not.toContain('feet');
+    expect(serialiseState({ ...defaultState(cat), feet: 'raw' })).toContain('feet=raw');
+    const bad = resolveState('?feet=<b>x</b>', cat);
+    expect(bad.state.feet).toBe('clean');
+    expect(bad.notices).toEqual([expect.stringContaining('Unknown feet')]);
   });
 
   it('figure=body|sticks|both: parsed, written only when not the default, anything else corrected with a notice', () => {

@@ -77,6 +77,7 @@ export class App {
     this.rig.controls.addEventListener('change', () => (this.dirty = true));
     this.view = new PanelView(renderer, createStage(), this.rig, byId('panels-overlay'), generator.model.skeleton, () => this.invalidate());
     this.view.setFigure(this.state.figure);
+    this.view.setFeet(this.state.feet);
     this.recorder = new ViewRecorder(renderer, this.view, () => generator.model.fps);
     new VideoControls((repeats, signal, onProgress) => this.record(repeats, signal, onProgress));
     this.characterControls = new CharacterControls((files) => void this.loadCharacter(files), () => this.setCharacter(null));
@@ -100,6 +101,7 @@ export class App {
       decodedJoints: (r) => this.generator.generate(r).then((m) => Array.from(m.joints)),
       figureBounds: () => this.view.figureBounds(),
       characterPoses: () => this.view.characterPoses(),
+      feet: () => this.view.feet(),
     });
     this.probe.explore = this.explore.probe;
     this.controls.render(this.state, this.availability());
@@ -146,10 +148,11 @@ export class App {
     this.controls.render(this.state, this.availability());
     this.explore.render(this.state);
     this.writeUrl();
-    if (change.figure) {
-      this.view.setFigure(change.figure);
+    if (change.figure || change.feet) {
+      if (change.figure) this.view.setFigure(change.figure);
+      if (change.feet) this.view.setFeet(change.feet);
       this.dirty = true;
-      if (Object.keys(change).length === 1) return; // display only: the motions stay
+      if (Object.keys(change).every((k) => k === 'figure' || k === 'feet')) return; // display only: the motions stay
     }
     clearTimeout(this.timer);
     if (debounce && Object.keys(change).length === 1 && 'length' in change) this.regenerateLive();

@@ -36,6 +36,8 @@ export interface Probe {
   figureBounds: () => ({ x: number; y: number; w: number; h: number } | null)[];
   /** Each panel's user character as drawn: its mapped bones' world positions by role, and the source pose points. */
   characterPoses: () => ({ bones: Record<string, number[]>; source: number[] } | null)[];
+  /** Each panel's drawn foot points [F·3] (world), which feet are lit as planted, and its skate figure text. */
+  feet: () => ({ points: number[]; planted: boolean[]; skate: string } | null)[];
   /** The latent map, blends and sequences (app/explore.ts): what they show, for the e2e specs. */
   explore?: import('./explore').ExploreProbe;
   /** ms from the app's start to the first motion on screen. */

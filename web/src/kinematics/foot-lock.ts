@@ -128,23 +128,25 @@ export function lockFeet(skel: Skeleton, joints: Float32Array, endSites: Float32
   const legs = legsOf(skel);
   const planted = new Uint8Array(T * legs.length);
   const at = (t: number, p: number) => [pts[(t * P + p) * 3]!, pts[(t * P + p) * 3 + 1]!, pts[(t * P + p) * 3 + 2]!];
+  const c = (t: number, p: number, k: number) => pts[(t * P + p) * 3 + k]!;
   legs.forEach((leg, li) => {
     const mask = plantedOf(pts, P, T, leg, fps);
     mask.forEach((m, t) => { planted[t * legs.length + li] = m; });
     const moved = leg.moved.slice(1);
-    const rel = (t: number) => moved.map((p) => at(t, p).map((c, i) => c - at(t, leg.ankle)[i]!));
-    const shift = Array.from({ length: T }, () => [0, 0]);
-    const pose: (number[][] | null)[] = new Array(T).fill(null);
+    const M = moved.length, a = leg.ankle;
+    const rel = new Float64Array(T * M * 3); // the foot's points from its ankle
+    for (let t = 0; t < T; t++) for (let m = 0; m < M; m++) for (let k = 0; k < 3; k++) rel[(t * M + m) * 3 + k] = c(t, moved[m]!, k) - c(t, a, k);
+    const shiftX = new Float64Array(T), shiftZ = new Float64Array(T);
+    const poseAt = new Int32Array(T).fill(-1); // the frame whose foot pose is held
     const weight = new Float64Array(T);
     const runs = spans(mask);
     for (const [s, e] of runs) {
       let mx = 0, mz = 0;
-      for (let t = s; t < e; t++) { mx += at(t, leg.ankle)[0]!; mz += at(t, leg.ankle)[2]!; }
+      for (let t = s; t < e; t++) { mx += c(t, a, 0); mz += c(t, a, 2); }
       mx /= e - s; mz /= e - s;
-      const mid = rel((s + e - 1) >> 1);
       for (let t = s; t < e; t++) {
-        shift[t] = [mx - at(t, leg.ankle)[0]!, mz - at(t, leg.ankle)[2]!];
-        pose[t] = mid; weight[t] = 1;
+        shiftX[t] = mx - c(t, a, 0); shiftZ[t] = mz - c(t, a, 2);
+        poseAt[t] = (s + e - 1) >> 1; weight[t] = 1;
       }
     }
     const inside = weight.slice();
@@ -153,29 +155,40 @@ export function lockFeet(skel: Skeleton, joints: Float32Array, endSites: Float32
         const w = 1 - k / (BLEND_FRAMES + 1);
         for (const [t, edge] of [[s - k, s], [e - 1 + k, e - 1]] as const) {
           if (t >= 0 && t < T && !inside[t] && w > weight[t]!) {
-            weight[t] = w; shift[t] = [w * shift[edge]![0]!, w * shift[edge]![1]!]; pose[t] = pose[edge]!;
+            weight[t] = w; shiftX[t] = w * shiftX[edge]!; shiftZ[t] = w * shiftZ[edge]!; poseAt[t] = poseAt[edge]!;
           }
         }
       }
     }
+    const held = new Float64Array(M * 3);
+    const feetIdx = leg.feet.map((p) => (p === a ? -1 : moved.indexOf(p)));
     for (let t = 0; t < T; t++) {
-      const r = rel(t), w = weight[t]!;
-      const held = r.map((v, m) => {
-        const q = pose[t] ? v.map((c, i) => (1 - w) * c + w * pose[t]![m]![i]!) : v;
-        const s = Math.hypot(v[0]!, v[1]!, v[2]!) / Math.max(Math.hypot(q[0]!, q[1]!, q[2]!), 1e-12);
-        return q.map((c) => c * s);
-      });
-      const ankle = at(t, leg.ankle);
-      const target = [ankle[0]! + shift[t]![0]!, ankle[1]!, ankle[2]! + shift[t]![1]!];
+      const w = weight[t]!, src = poseAt[t]!;
+      for (let m = 0; m < M; m++) {
+        const o = (t * M + m) * 3;
+        const vx = rel[o]!, vy = rel[o + 1]!, vz = rel[o + 2]!;
+        let qx = vx, qy = vy, qz = vz;
+        if (src >= 0) {
+          const h = (src * M + m) * 3;
+          qx = (1 - w) * vx + w * rel[h]!; qy = (1 - w) * vy + w * rel[h + 1]!; qz = (1 - w) * vz + w * rel[h + 2]!;
+        }
+        const sc = Math.hypot(vx, vy, vz) / Math.max(Math.hypot(qx, qy, qz), 1e-12);
+        held[m * 3] = qx * sc; held[m * 3 + 1] = qy * sc; held[m * 3 + 2] = qz * sc;
+      }
+      const ankle = at(t, a);
+      const target = [ankle[0]! + shiftX[t]!, ankle[1]!, ankle[2]! + shiftZ[t]!];
       let lowest = Infinity;
-      for (const p of leg.feet) lowest = Math.min(lowest, target[1]! + (p === leg.ankle ? 0 : held[moved.indexOf(p)]![1]!));
+      for (const m of feetIdx) lowest = Math.min(lowest, target[1]! + (m < 0 ? 0 : held[m * 3 + 1]!));
       target[1] = target[1]! + Math.max(0, -lowest);
       // nothing to correct: the leg stays as decoded (IK would still straighten an over-reaching leg a little)
       if (w === 0 && target[0] === ankle[0] && target[1] === ankle[1] && target[2] === ankle[2]) continue;
       const [knee, newAnkle] = twoBone(at(t, leg.hip), at(t, leg.knee), ankle, target);
       out.set(knee, (t * P + leg.knee) * 3);
-      out.set(newAnkle, (t * P + leg.ankle) * 3);
-      moved.forEach((p, m) => out.set(newAnkle.map((c, i) => c + held[m]![i]!), (t * P + p) * 3));
+      out.set(newAnkle, (t * P + a) * 3);
+      for (let m = 0; m < M; m++) {
+        const o = (t * P + moved[m]!) * 3;
+        out[o] = newAnkle[0]! + held[m * 3]!; out[o + 1] = newAnkle[1]! + held[m * 3 + 1]!; out[o + 2] = newAnkle[2]! + held[m * 3 + 2]!;
+      }
     }
   });
   const outJoints = new Float32Array(T * J * 3), outSites = new Float32Array(T * E * 3);

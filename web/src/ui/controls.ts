@@ -29,6 +29,7 @@ export class Controls {
   private readonly presets: HTMLButtonElement[] = [];
   private readonly tabs = [...document.querySelectorAll<HTMLButtonElement>('.view-tab')];
   private readonly figures = [...document.querySelectorAll<HTMLInputElement>('#figures input')];
+  private readonly cleanFeet = byId<HTMLInputElement>('clean-feet');
   private state!: AppState;
 
   constructor(
@@ -101,6 +102,8 @@ export class Controls {
       f.addEventListener('change', () => f.checked && (FIGURES as readonly string[]).includes(f.value) && this.change({ figure: f.value as Figure }));
     }
 
+    this.cleanFeet.addEventListener('change', () => this.change({ feet: this.cleanFeet.checked ? 'clean' : 'raw' }));
+
     for (const tab of this.tabs) {
       tab.addEventListener('click', () => {
         const v = tab.dataset['view'];
@@ -137,6 +140,7 @@ export class Controls {
     for (const b of this.presets) b.setAttribute('aria-pressed', String(state.view === 'compare' && b.dataset['preset'] === state.preset));
     this.panels.value = String(state.panels);
     for (const f of this.figures) f.checked = f.value === state.figure;
+    this.cleanFeet.checked = state.feet === 'clean';
     for (const t of this.tabs) t.setAttribute('aria-pressed', String(t.dataset['view'] === state.view));
     document.body.dataset['view'] = state.view;
   }

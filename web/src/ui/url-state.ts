@@ -11,6 +11,10 @@ export const FIGURES = ['body', 'sticks', 'both'] as const;
 export type Figure = (typeof FIGURES)[number];
 /** What a figure is drawn as when the URL does not say (chosen by looking: docs/web.md, "The body"). */
 export const DEFAULT_FIGURE: Figure = 'body';
+export const FEET = ['clean', 'raw'] as const;
+export type Feet = (typeof FEET)[number];
+/** Feet locked by default: skating 2.1× real as decoded, 0.95× locked (docs/evaluation.md, "Up close"). */
+export const DEFAULT_FEET: Feet = 'clean';
 export const MAX_SEED = 0xffffffff;
 export const MIN_PANELS = 2;
 export const MAX_PANELS = 6;
@@ -29,6 +33,8 @@ export interface AppState extends Partial<ExploreState> {
   panels: number;
   /** Display only (no regeneration): the body, the sticks, or both. */
   figure: Figure;
+  /** Display only: generated motions with their feet locked (kinematics/foot-lock.ts) or as decoded. */
+  feet: Feet;
 }
 
 /** What the model offers, for validation. */
@@ -55,6 +61,7 @@ export function defaultState(cat: Catalogue): AppState {
     preset: 'fig4',
     panels: 4,
     figure: DEFAULT_FIGURE,
+    feet: DEFAULT_FEET,
   };
 }
 
@@ -123,6 +130,11 @@ export function resolveState(search: string, cat: Catalogue): Resolved {
     if ((FIGURES as readonly string[]).includes(figure)) state.figure = figure as Figure;
     else notices.push(`Unknown figure "${figure}" in the URL; drawing "${state.figure}" (available: ${FIGURES.join(', ')}).`);
   }
+  const feet = q.get('feet');
+  if (feet !== null) {
+    if ((FEET as readonly string[]).includes(feet)) state.feet = feet as Feet;
+    else notices.push(`Unknown feet "${feet}" in the URL; showing "${state.feet}" (available: ${FEET.join(', ')}).`);
+  }
   Object.assign(state, resolveExplore(search, cat, notices));
   return { state, notices };
 }
@@ -141,6 +153,7 @@ export function serialiseState(state: AppState): string {
     if (state.preset === 'seeds') q.set('panels', String(state.panels));
   }
   if (state.figure !== DEFAULT_FIGURE) q.set('figure', state.figure);
+  if (state.feet !== DEFAULT_FEET) q.set('feet', state.feet);
   serialiseExplore(q, state.view, state, state.preset);
   return q.toString();
 }

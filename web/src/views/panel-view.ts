@@ -6,15 +6,19 @@
 import { Vector3, type Scene, type WebGLRenderer } from 'three';
 import { downloadClip, saveBlob, type DownloadFormat } from '../export/download';
 import type { GeneratedMotion, Motion } from '../generator/motion-generator';
+import { footSkating, legsOf, lockFeet, type Leg, type LockedPoses } from '../kinematics/foot-lock';
 import type { Skeleton } from '../kinematics/skeleton';
 import { durationOf, poseAt } from '../player/interpolate';
 import type { CameraRig } from '../scene/camera-rig';
 import type { Retargeter } from '../retarget/retarget';
 import type { Character } from '../scene/load-character';
 import { PanelFigure, type FigureMode } from '../scene/figure';
+import { FootContacts } from '../scene/foot-contacts';
 import { RootTrail } from '../scene/root-trail';
 
 export type ViewMode = 'single' | 'compare' | 'gallery';
+/** Generated motions drawn as decoded ('raw') or after the foot-locking clean-up ('clean'). */
+export type FeetMode = 'clean' | 'raw';
 
 export interface PanelSpec {
   title: string;
@@ -29,6 +33,12 @@ interface Panel {
   figure: PanelFigure;
   trail: RootTrail;
   motion: Motion | null;
+  /** What is drawn: the motion, or its feet-locked copy. */
+  shown: Motion | null;
+  /** [T, legs] planted flags of the motion (null: no feet to judge). */
+  planted: Uint8Array | null;
+  contacts: FootContacts;
+  skate: HTMLElement;
   pose: Float32Array;
   /** Points of `pose` last drawn (joints, plus end sites when the motion has them). */
   drawn: number;
@@ -40,6 +50,9 @@ export class PanelView {
   private panels: Panel[] = [];
   private readonly numPoints: number;
   private figureMode: FigureMode = 'sticks';
+  private feetMode: FeetMode = 'clean';
+  private readonly legs: Leg[];
+  private readonly locked = new WeakMap<Motion, LockedPoses>();
   private character: { character: Character; retargeter: Retargeter } | null = null;
 
   constructor(
@@ -51,6 +64,7 @@ export class PanelView {
     onScroll: () => void,
   ) {
     this.numPoints = skeleton.numJoints + skeleton.endSites.length;
+    this.legs = legsOf(skeleton);
     // The gallery scrolls: its wheel events are for the page, not for OrbitControls' zoom.
     overlay.addEventListener('wheel', (e) => this.overlay.dataset['mode'] === 'gallery' && e.stopPropagation());
     overlay.addEventListener('scroll', onScroll, { passive: true });
@@ -63,8 +77,9 @@ export class PanelView {
   /** Rebuilds the cells; `onOpen` makes cells clickable (the gallery). */
   layout(mode: ViewMode, specs: PanelSpec[], onOpen?: (index: number) => void): void {
     for (const p of this.panels) {
-      this.scene.remove(p.figure, p.trail);
+      this.scene.remove(p.figure, p.trail, p.contacts);
       p.figure.dispose();
+      p.contacts.dispose();
       p.trail.geometry.dispose();
     }
     this.overlay.replaceChildren();
@@ -93,17 +108,59 @@ export class PanelView {
       const status = document.createElement('div');
       status.className = 'panel-status';
       status.textContent = 'Generating…';
-      el.append(label, status);
+      const skate = document.createElement('div');
+      skate.className = 'panel-skate';
+      skate.title = 'Mean horizontal speed of the feet while they touch the floor (the evaluation\'s foot skating)';
+      el.append(label, status, skate);
       this.overlay.append(el);
       const figure = new PanelFigure(this.skeleton, this.figureMode);
       if (this.character) figure.setCharacter(this.character.character, this.character.retargeter);
       const trail = new RootTrail();
-      figure.visible = trail.visible = false;
-      this.scene.add(figure, trail);
-      return { spec, el, status, figure, trail, motion: null, pose: new Float32Array(this.numPoints * 3), drawn: 0, ax: 0, az: 0 };
+      const contacts = new FootContacts(this.legs);
+      figure.visible = trail.visible = contacts.visible = false;
+      this.scene.add(figure, trail, contacts);
+      return { spec, el, status, figure, trail, motion: null, shown: null, planted: null, contacts, skate, pose: new Float32Array(this.numPoints * 3), drawn: 0, ax: 0, az: 0 };
     });
     // Compile the figures' shaders now, while motions are still being generated, not at their first frame.
     this.renderer.compile(this.scene, this.rig.camera);
+  }
+
+  /** Generated motions as decoded or with their feet locked, in every panel. */
+  setFeet(mode: FeetMode): void {
+    if (mode === this.feetMode) return;
+    this.feetMode = mode;
+    for (const p of this.panels) if (p.motion) this.show(p);
+  }
+
+  /** Each panel's drawn foot points (world, [F·3]) as last drawn, and which of its feet are lit as planted. */
+  feet(): ({ points: number[]; planted: boolean[]; skate: string } | null)[] {
+    return this.panels.map((p) => {
+      if (!p.motion || !p.drawn) return null;
+      const points = this.legs.flatMap((l) => l.feet.flatMap((f) => (f < p.drawn ? Array.from(p.pose.subarray(f * 3, f * 3 + 3)) : [])));
+      return { points, planted: p.contacts.lit(), skate: p.skate.textContent ?? '' };
+    });
+  }
+
+  private lockedPoses(motion: Motion): LockedPoses | null {
+    const E = this.skeleton.endSites.length;
+    if (!this.legs.length || (E > 0 && motion.endSites.length !== motion.frames * E * 3)) return null;
+    let l = this.locked.get(motion);
+    if (!l) {
+      l = lockFeet(this.skeleton, motion.joints, motion.endSites, motion.frames, motion.fps);
+      this.locked.set(motion, l);
+    }
+    return l;
+  }
+
+  /** Chooses what the panel draws and its skate figure; real samples are always shown as captured. */
+  private show(p: Panel): void {
+    const motion = p.motion!;
+    const locked = this.lockedPoses(motion);
+    const clean = locked && this.feetMode === 'clean' && p.spec.kind === 'generated';
+    p.shown = clean ? { ...motion, joints: locked.joints, endSites: locked.endSites } : motion;
+    p.planted = locked?.planted ?? null;
+    const skate = locked ? footSkating(this.skeleton, p.shown.joints, p.shown.endSites, p.shown.frames, p.shown.fps) : null;
+    p.skate.textContent = skate === null ? '' : `feet skate ${skate.toFixed(2)} m/s${clean ? ' (locked)' : ''}`;
   }
 
   /** Body, sticks or both in every panel; shaders for a new mode are compiled at once. */
@@ -161,6 +218,7 @@ export class PanelView {
     const p = this.panels[index];
     if (!p) return;
     p.motion = motion;
+    this.show(p);
     p.trail.setPath(motion.joints, motion.frames, this.skeleton.numJoints);
     p.status.textContent = '';
     p.el.dataset['state'] = 'ready';
@@ -216,7 +274,8 @@ export class PanelView {
   setFailed(index: number, message: string): void {
     const p = this.panels[index];
     if (!p) return;
-    p.motion = null;
+    p.motion = p.shown = p.planted = null;
+    p.skate.textContent = '';
     p.el.querySelector('.panel-download')?.remove();
     p.status.textContent = message;
     p.el.dataset['state'] = 'failed';
@@ -273,11 +332,15 @@ export class PanelView {
       const y = canvas.bottom - cell.bottom;
       if (cell.width < 2 || cell.height < 2 || x >= canvas.width || y >= canvas.height || x + cell.width <= 0 || y + cell.height <= 0) continue;
       let rx = 0, rz = 0;
-      if (p.motion) {
-        const withEnds = poseAt(p.motion, seconds, this.skeleton.numJoints, this.skeleton.endSites.length, p.pose);
+      if (p.shown) {
+        const withEnds = poseAt(p.shown, seconds, this.skeleton.numJoints, this.skeleton.endSites.length, p.pose);
         p.figure.update(p.pose, withEnds);
         p.drawn = withEnds ? this.numPoints : this.skeleton.numJoints;
         p.figure.visible = true;
+        const frame = Math.min(p.shown.frames - 1, Math.max(0, Math.round(seconds * p.shown.fps)));
+        const L = this.legs.length;
+        p.contacts.update(p.pose, p.planted && withEnds === this.skeleton.endSites.length > 0 ? p.planted.subarray(frame * L, frame * L + L) : null);
+        p.contacts.visible = true;
         p.trail.visible = showTrail;
         rx = p.pose[0]!;
         rz = p.pose[2]!;
@@ -294,6 +357,7 @@ export class PanelView {
       this.rig.withOffset(p.ax, p.az, cell.width / cell.height, () => r.render(this.scene, this.rig.camera), zoom);
       p.figure.visible = false;
       p.trail.visible = false;
+      p.contacts.visible = false;
     }
   }
 }
