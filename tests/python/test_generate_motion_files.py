@@ -146,3 +146,16 @@ def test_glb_round_trips_through_pygltflib_and_the_khronos_validator(fitted, tmp
     report = json.loads(out.stdout)
     assert report["issues"]["numErrors"] == 0 and report["issues"]["numWarnings"] == 0, report["issues"]["messages"]
     assert report["info"]["animationCount"] == 1 and report["info"]["hasSkins"]
+
+
+def test_png_is_one_contact_sheet_of_every_motion_raw_and_cleaned(fitted, tmp_path, capsys):
+    out = tmp_path / "sheet.png"
+    assert main(["generate", "--run", str(fitted), "--action", "walk", "--length", "30", "--count", "2",
+                 "--out", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob("sheet_*.png"))  # one sheet, not one file per seed
+    from PIL import Image
+
+    with Image.open(out) as im:  # four rows: two seeds, each raw and cleaned
+        assert im.height > 4 * 100
+    assert "raw and cleaned" in capsys.readouterr().out

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -55,29 +56,10 @@ def check_out_path(out) -> Path:
     return out
 
 
-def _bones(ds: MotionDataset):
-    sk = ds.skeleton
-    bones = [(sk.parents[j], j) for j in range(1, sk.num_joints)]
-    colour = []
-    for _, j in bones:
-        n = sk.joint_names[j]
-        colour.append("tab:red" if "right" in n else "tab:blue" if "left" in n else "0.2")
-    return bones, colour
-
-
 def contact_sheet(ds: MotionDataset, out, poses: int = 6, per_class: int = 1, seed: int = 0,
                   match: str | None = None) -> Path:
-    """One row per action (``per_class`` sequences each), ``poses`` frames evenly over time.
-
-    Side view: world +Z (the canonical heading) to the right, +Y up, ground at y = 0. Right limbs red,
-    left limbs blue; toes are drawn, so a figure facing +Z has its feet pointing right.
-    """
+    """One row per action (``per_class`` sequences each), ``poses`` frames evenly over time (``pose_sheet``)."""
     out = check_out_path(out)
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     rng = np.random.default_rng(seed)
     labels = ds.labels()
     rows = []
@@ -90,41 +72,75 @@ def contact_sheet(ds: MotionDataset, out, poses: int = 6, per_class: int = 1, se
         rows += [(name, int(i)) for i in rng.choice(idx, size=min(per_class, len(idx)), replace=False)]
     if not rows:
         raise UserError(f"--match {match!r}: no sequence's source contains it; `inrmotion data info` lists sources")
-    from matplotlib.collections import LineCollection
-
-    bones, colours = _bones(ds)
     sk = ds.skeleton
-    site_colours = ["tab:red" if "right" in e["name"] else "tab:blue" if "left" in e["name"] else "0.2"
-                    for e in sk.end_sites]
-    gap = 1.8  # metres between poses in a row
-    fig, axes = plt.subplots(len(rows), 1, figsize=(1.5 * poses, 1.6 * len(rows)), squeeze=False)
-    for r, (name, i) in enumerate(rows):
-        ax = axes[r, 0]
+    sheet = []
+    for name, i in rows:
         seq = ds.sequences[i]
         P, G = sk.fk(seq.rotations.astype(np.float64), seq.root.astype(np.float64), return_global=True)
-        E = sk.end_site_positions(P, G)
-        segments, cols = [], []
-        frames = np.linspace(0, seq.length - 1, poses).round().astype(int)
+        sheet.append(SheetRow(f"{name}\n#{i} T={seq.length}", np.concatenate([P, sk.end_site_positions(P, G)], 1),
+                              title=seq.source if match is not None else None))
+    return pose_sheet(sk, sheet, out, poses, f"{ds.name}: side view, +Z (heading) to the right, +Y up; right limbs red")
+
+
+@dataclass
+class SheetRow:
+    label: str
+    points: np.ndarray  # [T, J + E, 3]: joints, then end sites
+    marks: np.ndarray | None = None  # [T, J + E] points drawn as green dots (e.g. planted feet)
+    title: str | None = None
+
+
+def pose_sheet(sk, rows: list[SheetRow], out, poses: int = 6, title: str = "") -> Path:
+    """A PNG of stick figures, one row per ``SheetRow``, ``poses`` frames evenly over its time.
+
+    Side view: world +Z (the canonical heading) to the right, +Y up, ground at y = 0. Right limbs red,
+    left limbs blue; toes are drawn, so a figure facing +Z has its feet pointing right.
+    """
+    out = check_out_path(out)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+
+    bones = [(sk.parents[j], j) for j in range(1, sk.num_joints)]
+    colours = ["tab:red" if "right" in sk.joint_names[j] else "tab:blue" if "left" in sk.joint_names[j] else "0.2"
+               for _, j in bones]
+    site_colours = ["tab:red" if "right" in e["name"] else "tab:blue" if "left" in e["name"] else "0.2"
+                    for e in sk.end_sites]
+    J = sk.num_joints
+    gap = 1.8  # metres between poses in a row
+    fig, axes = plt.subplots(len(rows), 1, figsize=(1.5 * poses, 1.6 * len(rows)), squeeze=False)
+    for r, row in enumerate(rows):
+        ax = axes[r, 0]
+        pts = row.points
+        segments, cols, marked = [], [], []
+        frames = np.linspace(0, pts.shape[0] - 1, poses).round().astype(int)
         for c, t in enumerate(frames):
             # Side view: z (the heading) is drawn to the right, each pose centred on its own root.
-            shift = np.array([c * gap - P[t, 0, 2], 0.0])
-            yz = lambda x: x[..., [2, 1]] + shift  # noqa: E731, B023 (called only in this iteration)
-            segments += [yz(P[t, [p, j]]) for p, j in bones]
+            shift = np.array([c * gap - pts[t, 0, 2], 0.0])
+            yz = lambda x: x[..., [2, 1]] + shift  # noqa: E731
+            segments += [yz(pts[t, [p, j]]) for p, j in bones]
             cols += colours
-            segments += [yz(np.stack([P[t, e["parent"]], E[t, k]])) for k, e in enumerate(sk.end_sites)]
+            segments += [yz(np.stack([pts[t, e["parent"]], pts[t, J + k]])) for k, e in enumerate(sk.end_sites)]
             cols += site_colours
+            if row.marks is not None:
+                marked += [yz(pts[t, k]) for k in np.flatnonzero(row.marks[t])]
             ax.text(c * gap, 1.75, f"f{t}", fontsize=6, ha="center")
         ax.add_collection(LineCollection(segments, colors=cols, linewidths=1.5))
+        if marked:
+            m = np.array(marked)
+            ax.scatter(m[:, 0], m[:, 1], s=9, color="tab:green", zorder=3)
         ax.axhline(0.0, color="0.6", lw=0.8)
         ax.set_xlim(-0.9, (poses - 1) * gap + 0.9)
         ax.set_ylim(-0.1, 1.9)
         ax.set_aspect("equal")
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.set_ylabel(f"{name}\n#{i} T={seq.length}", fontsize=7)
-        if match is not None:
-            ax.set_title(seq.source, fontsize=6, loc="left")
-    fig.suptitle(f"{ds.name}: side view, +Z (heading) to the right, +Y up; right limbs red", fontsize=8)
+        ax.set_ylabel(row.label, fontsize=7)
+        if row.title:
+            ax.set_title(row.title, fontsize=6, loc="left")
+    fig.suptitle(title, fontsize=8)
     fig.tight_layout(rect=(0, 0, 1, 0.985))
     from inrmotion.atomic import atomic_write_bytes
 

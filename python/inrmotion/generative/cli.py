@@ -23,7 +23,7 @@ def cmd_fit(args) -> int:
 def cmd_generate(args) -> int:
     from inrmotion.errors import UserError
     from inrmotion.generative.generate import generate
-    from inrmotion.generative.motion_files import numbered, save_motion
+    from inrmotion.generative.motion_files import SHEET, motion_sheet, numbered, save_motion
     from inrmotion.train.run import load_run
 
     if args.count < 1:
@@ -34,6 +34,12 @@ def cmd_generate(args) -> int:
     for path in paths:  # every file of --count before the first is written
         check_file_out(path, force=args.force)
     run = load_run(Path(args.run))
+    if paths[0].suffix.lower() == SHEET:
+        results = [generate(Path(args.run), args.action, args.length, args.seed + i, run=run) for i in range(args.count)]
+        motion_sheet(paths[0], results, run.dataset.skeleton)
+        print(f"inrmotion generate: {args.action}, seeds {args.seed}..{args.seed + args.count - 1}, raw and cleaned "
+              f"-> {paths[0]}")
+        return 0
     for i, path in enumerate(paths):
         result = generate(Path(args.run), args.action, args.length, args.seed + i, run=run)
         save_motion(path, result, run.dataset.skeleton)
@@ -127,7 +133,8 @@ def register(sub) -> None:
     q.add_argument("--seed", type=int, default=0)
     q.add_argument("--out", required=True,
                    help="output file, format from the extension: .npz (joints, rotations, root, motion, fps, "
-                        "metadata), .bvh or .glb (animated armature; docs/artifacts.md, 'Motion files')")
+                        "metadata), .bvh or .glb (animated armature; docs/artifacts.md, 'Motion files'), or .png: a "
+                        "contact sheet of all --count motions, each as decoded and cleaned")
     q.add_argument("--force", action="store_true", help="replace --out files that already exist")
     q.add_argument("--count", type=int, default=1,
                    help="motions to write, seeds --seed, --seed+1, …; several get an index suffix: "
