@@ -186,3 +186,24 @@ describe('folders and the map', () => {
     expect(await placeCode(f, 'mlp', 'walk', new Float64Array(128))).toBeNull();
   });
 });
+
+describe('blends through the generator (onnxruntime-web)', () => {
+  it('t = 0 / 1 decode A / B bit for bit for an INR decoder and for ACTOR; t = 0.5 differs from both', async () => {
+    const ortMod = await import('onnxruntime-web');
+    ortMod.env.wasm.numThreads = 1;
+    const { MotionGenerator } = await import('../../web/src/generator/motion-generator');
+    const gen = new MotionGenerator(model, ortMod as never);
+    for (const decoder of ['mlp', 'actor']) {
+      const r = { action: 'jump', length: 40, seed: 5, decoder };
+      const a = await gen.generate(r), b = await gen.generate({ ...r, seed: 9 });
+      for (const mode of ['linear', 'spherical'] as const) {
+        const at = async (t: number) => (await gen.generate({ ...r, steer: { kind: 'blend', seedB: 9, t, mode } })).motion;
+        expect(Array.from(await at(0))).toEqual(Array.from(a.motion));
+        expect(Array.from(await at(1))).toEqual(Array.from(b.motion));
+        const mid = await at(0.5);
+        expect(Array.from(mid)).not.toEqual(Array.from(a.motion));
+        expect(Array.from(mid)).not.toEqual(Array.from(b.motion));
+      }
+    }
+  });
+});

@@ -12,6 +12,7 @@ import { repairUnreliableSixd } from '../kinematics/sixd-repair';
 import type { ModelFolder } from '../manifest/model-folder';
 import { MAX_COORD_M } from '../manifest/schema';
 import { sampleActorCode } from '../sampler/actor-prior';
+import { blendCodes } from '../sampler/blend';
 import { sampleCode } from '../sampler/sample';
 import type { CodeSample } from '../sampler/sample';
 import { steerSample } from './code-steer';
@@ -115,7 +116,10 @@ export class MotionGenerator {
     if (this.model.decoder(request.decoder).prior) {
       const bias = await this.model.actorBias(request.decoder, request.action);
       const s0 = performance.now();
-      const { epsilon, code } = sampleActorCode(bias, request.seed);
+      const { epsilon, code: drawn } = sampleActorCode(bias, request.seed);
+      // A blend of two seeds' codes (docs/sampling.md §8); map steers need training codes, which ACTOR has none of.
+      const steer = request.steer;
+      const code = steer?.kind === 'blend' ? Float32Array.from(blendCodes(drawn, sampleActorCode(bias, steer.seedB).code, steer.t, steer.mode)) : drawn;
       const length = Math.max(1, Math.round(request.length));
       const sample: CodeSample = { length, clamped: false, interval: -1, component: -1, u: 0, weights: new Float64Array(0), epsilon, beta: Float64Array.from(code), code };
       return { sample, sampleMs: performance.now() - s0 };
