@@ -123,6 +123,8 @@ def test_every_command_in_the_prose_parses(doc, capsys):
             words = _subcommand_words(shlex.split(part))
             if words is None:
                 continue
+            # Placeholders (`--length L`, `--run RUN`) stand for a value: any value of the right kind parses.
+            words = ["1" if re.fullmatch(r"[A-Z][A-Z_]*", w) else w for w in words]
             try:
                 parser.parse_args(words)
             except SystemExit as exit_:

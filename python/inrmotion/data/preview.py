@@ -119,7 +119,7 @@ def pose_sheet(sk, rows: list[SheetRow], out, poses: int = 6, title: str = "") -
         for c, t in enumerate(frames):
             # Side view: z (the heading) is drawn to the right, each pose centred on its own root.
             shift = np.array([c * gap - pts[t, 0, 2], 0.0])
-            yz = lambda x: x[..., [2, 1]] + shift  # noqa: E731
+            yz = lambda x: x[..., [2, 1]] + shift  # noqa: E731, B023 (called only in this iteration)
             segments += [yz(pts[t, [p, j]]) for p, j in bones]
             cols += colours
             segments += [yz(np.stack([pts[t, e["parent"]], pts[t, J + k]])) for k, e in enumerate(sk.end_sites)]
