@@ -145,9 +145,10 @@ function current(points: ArrayLike<number>, from: number, to: number, out: Vecto
 }
 
 /** An orthonormal basis (columns) from two directions: a, then a × b, then their cross. */
+const bx = new Vector3(), by = new Vector3(), bz = new Vector3();
 function basis(a: Vector3, b: Vector3, out: Matrix4): Matrix4 {
-  const x = a.clone().normalize();
-  const y = a.clone().cross(b).normalize();
-  const z = x.clone().cross(y);
-  return out.makeBasis(x, y, z);
+  bx.copy(a).normalize();
+  by.copy(a).cross(b).normalize();
+  bz.copy(bx).cross(by);
+  return out.makeBasis(bx, by, bz);
 }
