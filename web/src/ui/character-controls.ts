@@ -39,6 +39,6 @@ export class CharacterControls {
   show(text: string, state: 'ready' | 'failed' | 'none'): void {
     this.status.dataset['state'] = state;
     this.status.textContent = text;
-    this.remove.hidden = state !== 'ready';
+    if (state !== 'failed') this.remove.hidden = state === 'none'; // a failed load leaves the last character playing
   }
 }
