@@ -52,6 +52,18 @@ def fk_from_motion(skeleton, motion: np.ndarray) -> dict:
     return {"rotations": rot.numpy(), "joints": joints, "end_sites": skeleton.end_site_positions(joints, glob)}
 
 
+def repaired_motion(motion: np.ndarray) -> np.ndarray:
+    """motion [T, 3 + 6J] (binary64) whose unreliable 6D frames are replaced as the browser's generator does
+    before forward kinematics (data/rotations.py, repair_unreliable_rotations)."""
+    from inrmotion.data.rotations import repair_unreliable_rotations, sixd_to_matrix
+
+    m = np.array(motion, dtype=np.float64)
+    sixd = m[:, 3:].reshape(m.shape[0], -1, 6)
+    R = repair_unreliable_rotations(sixd, sixd_to_matrix(sixd))
+    m[:, 3:] = R[..., :, :2].reshape(m.shape[0], -1)
+    return m
+
+
 def _cases(manifest: dict) -> list[tuple[str, int]]:
     acts = manifest["actions"]
     picks = [acts[0], acts[len(acts) // 2], acts[-1]]
@@ -128,7 +140,7 @@ def sampling_vectors(model: Path, manifest: dict) -> dict:
             code32 = s.code.astype(np.float32)
             t = np.arange(s.length, dtype=np.float32)
             motion = session.run(["motion"], {"code": code32[None], "t": t})[0][0]
-            fk = fk_from_motion(skeleton, motion[:FIRST_FRAMES])
+            fk = fk_from_motion(skeleton, repaired_motion(motion)[:FIRST_FRAMES])
             cases.append({"decoder": dec["id"], "action": action, "length": length, "seed": seed,
                           "clamped_length": s.length, "interval": s.interval, "component": s.component,
                           "u": s.u, "weights": _floats(s.weights), "epsilon_first": _floats(s.epsilon[:8]),
@@ -138,7 +150,8 @@ def sampling_vectors(model: Path, manifest: dict) -> dict:
     return {"format_version": 1, "model": manifest["name"],
             "description": "docs/sampling.md §4 on the exported GMM files. interval/component must match exactly; "
                            "u exactly; epsilon/beta/code to ~1e-12; motion (decoder.onnx on float32 code, "
-                           f"t = 0..L-1, first {FIRST_FRAMES} frames) to ~1e-4; joints (FK of those frames) to ~1e-4.",
+                           f"t = 0..L-1, first {FIRST_FRAMES} frames) to ~1e-4; joints (FK of those frames after the "
+                           "repair of unreliable 6D frames over the whole motion) to ~1e-4.",
             "cases": cases}
 
 
