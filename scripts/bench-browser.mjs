@@ -235,6 +235,7 @@ async function dragContenders() {
     await page.goto(url);
     await page.waitForFunction(() => window.inrMotion?.readyAt && window.inrMotion.panels.length > 0 && window.inrMotion.panels.every((p) => p.frames > 0), null, { timeout: 120_000 });
     pages.push({ name, page, context, errors });
+    log(`drag: ${name} ready`);
   };
   let baseServer = null;
   if (BASELINE_DIST) baseServer = await serveStatic(BASELINE_DIST, PORT + 13);
@@ -254,7 +255,7 @@ async function dragContenders() {
 if (ONLY === 'drag') {
   try {
     const { pages, close } = await dragContenders();
-    results.drag_length_slider = await dragBench(pages.map((p) => [p.name, p.page]), { log });
+    results.drag_length_slider = await dragBench(pages.map((p) => [p.name, p.page]), { log, drags: Number(opt('drags', '2')) });
     await close();
   } finally {
     await browser.close();
@@ -463,7 +464,7 @@ try {
   await compare.context.close();
   {
     const { pages, close } = await dragContenders();
-    results.drag_length_slider = await dragBench(pages.map((p) => [p.name, p.page]), { log });
+    results.drag_length_slider = await dragBench(pages.map((p) => [p.name, p.page]), { log, drags: Number(opt('drags', '2')) });
     await close();
   }
   results.console_errors = errors;

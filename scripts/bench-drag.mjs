@@ -10,7 +10,7 @@
 const quantile = (xs, q) => (xs.length ? [...xs].sort((a, b) => a - b)[Math.min(xs.length - 1, Math.floor(q * xs.length))] : NaN);
 
 const LOW = 40;
-const HIGH = 130;
+const HIGH = 100;
 
 /** Starts recording inputs, frames and main-thread gaps in the page. */
 const instrument = (page) =>
@@ -39,6 +39,14 @@ const instrument = (page) =>
     };
     setTimeout(beat, 4);
   });
+
+async function setPlaying(page, on) {
+  if ((await page.evaluate(() => window.inrMotion.playing)) !== on) {
+    await page.evaluate(() => document.activeElement?.blur()); // Space on the focused slider is not the app's
+    await page.keyboard.press('Space');
+  }
+  await page.waitForFunction((v) => window.inrMotion.playing === v, on);
+}
 
 /** One drag from `from` to `to` (lengths) with real mouse moves; returns the page's records. */
 async function drag(page, from, to) {
@@ -86,13 +94,17 @@ function analyse(rec, up) {
  * `contenders`: [name, page] with each page loaded at length LOW and ready. Returns per contender: latency p50 /
  * p95 / max (ms), inputs, frames over 33.4 ms and the longest frame, main-thread stalls over 33 ms and the longest.
  */
-export async function dragBench(contenders, { drags = 4, log = () => undefined } = {}) {
+export async function dragBench(contenders, { drags = 2, log = () => undefined } = {}) {
   const acc = Object.fromEntries(contenders.map(([n]) => [n, { latencies: [], missing: 0, intervals: [], gaps: [], inputs: 0 }]));
   for (let d = 0; d < drags; d++) {
     const up = d % 2 === 0;
     for (const [name, page] of contenders) {
+      // Only the page being dragged plays (Space toggles its clock); the others draw nothing meanwhile.
+      for (const [, other] of contenders) await setPlaying(other, other === page);
       await page.bringToFront();
+      const t0 = Date.now();
       const r = analyse(await drag(page, up ? LOW : HIGH, up ? HIGH : LOW), up);
+      log(`drag ${d + 1}/${drags} ${name}: ${r.inputs} inputs, ${((Date.now() - t0) / 1000).toFixed(1)} s`);
       const a = acc[name];
       a.latencies.push(...r.latencies);
       a.intervals.push(...r.intervals);
