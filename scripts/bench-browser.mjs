@@ -6,7 +6,8 @@
 //        [--baseline-dist DIR --baseline-rev REV]   (after `vite build`; scripts/bench.sh --baseline REV builds REV)
 //        [--only figures]   just the 6-panel compare per figure (body / sticks / both, and REV's build when given):
 //                           docs/performance-figures.json and the "## Browser: the body" section
-//        [--only drag]      just the length-slider drag (scripts/bench-drag.mjs; REV's build too when given):
+//        [--only drag] [--drags N]  just the length-slider drag, N drags per contender (default 2; scripts/bench-drag.mjs;
+//                           REV's build too when given):
 //                           docs/performance-drag.json and the "## Browser: dragging the length slider" section
 import { spawn } from 'node:child_process';
 import { createReadStream, existsSync, mkdirSync, readFileSync, readdirSync, renameSync, rmSync, statSync, writeFileSync } from 'node:fs';
