@@ -3,7 +3,7 @@
  * Each frame the joint rotations are recovered from the joint positions (kinematics/joint-frames.ts) and
  * written straight into the bones' world matrices; the GPU does the skinning. One draw call per figure.
  */
-import { Bone, Group, Matrix4, MeshStandardMaterial, Skeleton as ThreeSkeleton, SkinnedMesh, Vector3 } from 'three';
+import { Bone, Group, Matrix4, MeshLambertMaterial, Skeleton as ThreeSkeleton, SkinnedMesh, Vector3 } from 'three';
 import { JointFrames } from '../kinematics/joint-frames';
 import type { Skeleton } from '../kinematics/skeleton';
 import { buildBodyGeometry } from './body-shape';
@@ -14,14 +14,15 @@ export class BodyFigure extends Group {
   readonly mesh: SkinnedMesh;
   private readonly frames: JointFrames;
   private readonly bones: Bone[];
-  private readonly material: MeshStandardMaterial;
+  private readonly material: MeshLambertMaterial;
   private readonly at = new Vector3();
 
   constructor(skel: Skeleton) {
     super();
     this.frames = new JointFrames(skel);
     const rest = this.frames.rest;
-    this.material = new MeshStandardMaterial({ vertexColors: true, roughness: 0.62, metalness: 0.02 });
+    // Lambert, not PBR: six skinned bodies on a software renderer spend most of their time shading pixels
+    this.material = new MeshLambertMaterial({ vertexColors: true });
     this.mesh = new SkinnedMesh(buildBodyGeometry(skel, rest), this.material);
     this.bones = Array.from({ length: skel.numJoints }, (_, j) => {
       const b = new Bone();
