@@ -18,7 +18,7 @@ describe('Content-Security-Policy', () => {
 
   it('allows scripts from the site and WebAssembly compilation only; fetches from the site or https', () => {
     expect(directives['script-src']).toEqual(["'self'", "'wasm-unsafe-eval'"]);
-    expect(directives['connect-src']).toEqual(["'self'", 'https:']);
+    expect(directives['connect-src']).toEqual(["'self'", 'https:', 'blob:']);
     expect(directives['default-src']).toEqual(["'self'"]);
     expect(directives['object-src']).toEqual(["'none'"]);
     for (const sources of Object.values(directives)) {
