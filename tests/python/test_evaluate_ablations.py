@@ -29,7 +29,7 @@ def test_ablation_report_at_toy_size(tmp_path):
     # The concat row of Table 7 and the GMM rows reuse one trained run (same epochs, same reconstruction).
     assert len({r["mpjpe_root_relative_m"] for r in result["tables"]["gmm"]}) == 1
     text = (tmp_path / "ablations.md").read_text()
-    assert "Table 7" in text and "Table 5" in text and "HumanAct12" in text and "not quoted" in text
+    assert "Table 7" in text and "Table 5" in text and "HumanAct12" in text and "— published (HumanAct12)" in text
     assert "the paper's setting is **MLP, concat**" in text
     assert "Transformer, add: not run" not in text  # the rows ran
     assert "(these fits tried 2; `" in text  # gmm_attempts reached the fits' report
