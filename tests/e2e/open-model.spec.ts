@@ -70,6 +70,7 @@ test('Open model… uses the directory picker where the browser has one, the fol
     for (const d of m.decoders) {
       files.push(d.onnx.file, ...Object.values(d.gmm as Record<string, { file: string }>).map((g) => g.file));
       if (d.prior) files.push(d.prior.file); // ACTOR: its prior instead of GMMs
+      if (d.latent_map) files.push(d.latent_map.file); // the latent map (optional in a folder)
     }
     for (const f of files) {
       const parts = f.split('/');
