@@ -123,7 +123,9 @@ def cmd_train(args) -> int:
     world = world_from_environment()  # torchrun's processes; one process without it
     started: dict = {}
     try:
-        return _train(cfg, out, args, world, started)
+        code = _train(cfg, out, args, world, started)
+        world.close(wait_for_peers=True)
+        return code
     except KeyboardInterrupt:  # Ctrl-C: one line saying where the run stands, not a traceback
         if world.rank == 0:
             print(f"\ninrmotion train: {interrupted_line(started.get('trainer'), cfg, out, args, world)}",

@@ -34,8 +34,13 @@ class World:
     def comm_device(self) -> torch.device:
         return torch.device("cuda", self.local_rank) if self.backend == "nccl" else torch.device("cpu")
 
-    def close(self) -> None:
+    def close(self, wait_for_peers: bool = False) -> None:
+        """Leave the process group. ``wait_for_peers`` (a run that finished): first meet every rank at a barrier,
+        so no rank tears down while another is still writing the run folder (a 2-process gloo run once aborted
+        at exit, "terminate called without an active exception", while rank 0 was finishing)."""
         if self.distributed and dist.is_initialized():
+            if wait_for_peers:
+                dist.barrier()
             dist.destroy_process_group()
 
 
